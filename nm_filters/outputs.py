@@ -12,14 +12,16 @@ computation gives identical files on any machine or executor.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import importlib.util
 import io
+import itertools
 import json
 import os
 import platform
 import re
 import zipfile
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -44,13 +46,37 @@ def versions() -> dict:
     >>> sorted(versions())
     ['nm_filters', 'numpy', 'pymeshlab', 'python', 'scipy']
     """
-    def version(name):
-        try:
-            return metadata.version(name)
-        except metadata.PackageNotFoundError:
-            return "unknown"
-    return {"nm_filters": __version__, "pymeshlab": version("pymeshlab"), "numpy": np.__version__,
-            "scipy": version("scipy"), "python": platform.python_version()}
+    return {"nm_filters": __version__, "pymeshlab": installed_version("pymeshlab"), "numpy": np.__version__,
+            "scipy": installed_version("scipy"), "python": platform.python_version()}
+
+
+def installed_version(name: str) -> str:
+    """The installed version of the distribution that provides the top-level package ``name``
+    (``"unknown"`` when none does), without importing the package.
+
+    Read from the ``Version:`` line of the wheel's ``<name>-<version>.dist-info/METADATA``
+    beside the package, the usual layout; ``importlib.metadata`` (whose import alone costs
+    ≈ 15 ms of every one-mesh command) only where that is not found.
+
+    Examples
+    --------
+    >>> installed_version("numpy") == np.__version__, installed_version("no_such_package")
+    (True, 'unknown')
+    """
+    spec = importlib.util.find_spec(name)
+    if spec is None or not spec.origin:
+        return "unknown"
+    found = list(Path(spec.origin).parent.parent.glob(f"{name}-*.dist-info/METADATA"))
+    if len(found) == 1:
+        with contextlib.suppress(OSError), open(found[0], encoding="utf-8") as handle:
+            for line in itertools.islice(handle, 32):   # Metadata-Version, Name, Version, ...
+                if line.startswith("Version:"):
+                    return line.split(":", 1)[1].strip()
+    from importlib import metadata
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return "unknown"
 
 
 def file_sha256(path) -> str:

@@ -24,43 +24,16 @@ import os
 import threading
 import time
 from collections import deque
-from dataclasses import dataclass
 from multiprocessing import current_process, get_all_start_methods, get_context
 from multiprocessing.connection import wait
+
+from .limits import Limits
 
 __all__ = ["Limits", "WorkerSlot", "local_results", "dask_results", "DIED"]
 
 DIED = ("WorkerDied: the worker process died while processing this input "
         "(pymeshlab crashed on it, or it ran out of memory)")
 _POLL = 0.05  # seconds between memory checks of a running task
-
-
-@dataclass(frozen=True)
-class Limits:
-    """How long workers live and what a task may use.
-
-    Parameters
-    ----------
-    max_tasks : int
-        Tasks a worker runs before it is replaced (default 50).
-    recycle_growth : int or None
-        Bytes of resident-memory growth over the worker's first task after which it is
-        replaced (default 100 MB); None: only ``max_tasks`` counts.
-    task_timeout : float or None
-        Seconds a task may run; None (default): no limit.
-    max_memory : int or None
-        Bytes of resident memory a worker may reach during a task; None (default): no limit.
-
-    Examples
-    --------
-    >>> Limits().max_tasks, Limits(task_timeout=30).task_timeout
-    (50, 30)
-    """
-
-    max_tasks: int = 50
-    recycle_growth: int | None = 100 * 2 ** 20
-    task_timeout: float | None = None
-    max_memory: int | None = None
 
 
 def resident_bytes(pid: int | None = None) -> int:

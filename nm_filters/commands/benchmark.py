@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..batch import add_limit_arguments, limits_from_args
+from ..batch_options import add_limit_arguments, limits_from_args
 
 __all__ = ["register", "run"]
 

@@ -42,12 +42,12 @@ from ..errors import NMFilterError, ParameterError
 from ..lazy import lazy_import
 from ..loading import load
 from ..pipeline import Pipeline, Step
-from ..pipeline_files import load_pipeline
 from ..progress import Steps
 from ..randomness import child_seed
 from .filters import parse_params
 
 metrics = lazy_import("nm_filters.metrics")   # scipy: imported when a probe runs
+pipeline_files = lazy_import("nm_filters.pipeline_files")   # the .mlx reader: when a file is named
 
 __all__ = ["register", "add_arguments", "run", "Method", "parse_call", "command_method", "probe", "write_results",
            "markdown_tables", "DEFAULT_NOISES", "DEFAULT_DENOISERS", "MEASURES"]
@@ -108,7 +108,7 @@ def parse_call(text: str) -> tuple[str, dict]:
 def _noise_pipeline(text: str) -> tuple[str, Pipeline]:
     path = Path(text)
     if path.suffix.lower() in (".json", ".toml", ".mlx", ".py") and path.is_file():
-        return path.stem, load_pipeline(path)
+        return path.stem, pipeline_files.load_pipeline(path)
     name, params = parse_call(text)
     return text, Pipeline.chain([Step(name, params)])
 

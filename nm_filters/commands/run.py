@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ..batch import add_arguments, run_from_args
+from ..batch_options import add_arguments
 
-__all__ = ["register"]
+__all__ = ["register", "run"]
 
 
 def register(subparsers) -> None:
@@ -16,4 +16,10 @@ def register(subparsers) -> None:
                     "skips what is complete.")
     p.add_argument("pipeline", metavar="PIPELINE")
     add_arguments(p)
-    p.set_defaults(func=lambda args: run_from_args(args.pipeline, args))
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    """Run the batch of parsed ``args`` (the engine is imported only now)."""
+    from ..batch import run_from_args
+    return run_from_args(args.pipeline, args)
