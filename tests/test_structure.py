@@ -7,6 +7,7 @@ only the discovery of filter and command modules by name through ``importlib`` i
 from __future__ import annotations
 
 import ast
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -108,12 +109,19 @@ def test_import_is_light_and_filters_load_when_first_used():
     assert scipy_after == "[]"   # every filter declared, no scipy (or Numba) kernel imported yet
 
 
-def test_the_command_line_imports_no_scipy_to_apply_node_noise(tmp_path):
+def test_the_command_line_imports_nothing_heavy_to_apply_node_noise(tmp_path):
+    """Not scipy, nor the batch engine and its worker pool, nor importlib.metadata (the
+    sidecar's versions are read from the METADATA files)."""
+    heavy = ("scipy", "numba", "nm_filters.batch", "nm_filters.workers", "nm_filters.pipeline_files",
+             "multiprocessing", "importlib.metadata")
     code = ("import sys; from nm_filters.cli import main; "
             f"main(['apply', 'apply_coord_noise_gaussian', {str(BUNNY)!r}, {str(tmp_path / 'o.ply')!r}, "
-            "'--seed', '1']); print(sorted(m for m in sys.modules if m.startswith('scipy')))")
+            f"'--seed', '1']); print(sorted(m for m in sys.modules if m in {heavy!r} "
+            f"or m.startswith({tuple(h + '.' for h in heavy)!r})))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.splitlines()[-1] == "[]"
+    sidecar = json.loads((tmp_path / "o.ply.json").read_text())
+    assert sidecar["versions"]["pymeshlab"] not in ("", "unknown")
 
 
 def test_the_developer_guides_example_filter_runs_as_written():
