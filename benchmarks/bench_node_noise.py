@@ -8,7 +8,8 @@ on an already-stamped mesh, and the pymeshlab steps a node-noise call needs with
 of its own (normals, coordinate write: :func:`common.glue_steps`), the floor of the
 filters' ratio. File to file: load OBJ, noise, save OBJ, against pymeshlab's load +
 displacement + save.
-Run: ``python benchmarks/bench_node_noise.py [--repeat N] [--skip-files]``.
+``--steps`` also times each of those pymeshlab steps alone.
+Run: ``python benchmarks/bench_node_noise.py [--repeat N] [--skip-files] [--steps]``.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import pymeshlab
 
 sys.path.insert(0, str(Path(__file__).parent))
 import nm_filters  # noqa: E402
-from common import best_of, big_sphere, glue_steps  # noqa: E402
+from common import best_of, big_sphere, glue_step_list, glue_steps  # noqa: E402
 
 
 def timed_on_fresh_copy(source: Path, function, prepare=None) -> float:
@@ -50,6 +51,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--skip-files", action="store_true", help="only the in-MeshSet ratios")
+    parser.add_argument("--steps", action="store_true",
+                        help="also each pymeshlab step of the floor alone, as a ratio to the displacement")
     args = parser.parse_args()
     sphere = big_sphere()
     mesh = sphere.current_mesh()
@@ -77,6 +80,14 @@ def main() -> None:
                                 prepare=lambda ms: moved.update(v=ms.current_mesh().vertex_matrix() * 1.001))
         print(f"{'pymeshlab steps alone (normals + write)':45s} {floor:7.3f} {pm:11.3f} {floor / pm:5.2f}x"
               "   the floor of the filters' ratio")
+        if args.steps:
+            moved_v = sphere.current_mesh().vertex_matrix() * 1.001
+            total = 0.0
+            for label, prepare, step in glue_step_list(moved_v):
+                pm, alone = paired_best(source, reference, step, args.repeat, prepare=prepare)
+                total += alone / pm
+                print(f"  {label:43s} {alone:7.3f} {pm:11.3f} {alone / pm:5.2f}x")
+            print(f"  {'sum of the steps':43s} {'':7s} {'':11s} {total:5.2f}x")
         if args.skip_files:
             return
 

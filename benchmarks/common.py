@@ -1,5 +1,5 @@
 """Helpers shared by the benchmark scripts: the standard big sphere, a best-of timer and the
-pymeshlab floor of a node-noise call."""
+pymeshlab floor of a node-noise call (all its steps, or one at a time)."""
 
 from __future__ import annotations
 
@@ -43,3 +43,34 @@ def glue_steps(ms: pymeshlab.MeshSet, coordinates) -> None:
 
     meshset.recompute_normals(ms)
     meshset.write_vertex_coordinates(ms, coordinates)
+
+
+def glue_step_list(coordinates) -> list:
+    """:func:`glue_steps` one pymeshlab call at a time, to time each alone on a fresh copy:
+    ``(name, prepare(ms), step(ms))``, where ``prepare`` brings a fresh copy to the state
+    before the step (untimed). ``coordinates`` are the new positions the write is given."""
+    from nm_filters import meshset
+
+    def loaded(ms):
+        meshset._load_point_cloud(ms, coordinates)
+        ms.set_current_mesh(0)
+
+    def morphed(ms):
+        loaded(ms)
+        ms.compute_coord_linear_morphing(targetmesh=1, percentmorph=100.0)
+
+    def at_the_layer(ms):
+        morphed(ms)
+        ms.set_current_mesh(1)
+
+    return [
+        ("face normals", None, lambda ms: ms.compute_normal_per_face()),
+        ("'Simple Average' vertex normals", lambda ms: ms.compute_normal_per_face(),
+         lambda ms: ms.compute_normal_per_vertex(weightmode="Simple Average")),
+        ("point-cloud PLY load (the morph's target)", None,
+         lambda ms: meshset._load_point_cloud(ms, coordinates)),
+        ("morph 100 % to the target", loaded,
+         lambda ms: ms.compute_coord_linear_morphing(targetmesh=1, percentmorph=100.0)),
+        ("removal of the target layer", at_the_layer, lambda ms: ms.delete_current_mesh()),
+        ("vertex-normal normalisation", morphed, lambda ms: ms.apply_normal_normalization_per_vertex()),
+    ]
