@@ -4,11 +4,12 @@ the current mesh of a ``pymeshlab.MeshSet``.
 pymeshlab has no setters; this module knows the paths that work (see DESIGN.md):
 
 * coordinates are written with ``compute_coord_linear_morphing`` towards a temporary
-  point cloud at 100 % (it computes a + (b − a): the target b to within one unit in the last
-  place of the larger of |a| and |b|, deterministically; exact where a and b are within a factor
-  of two, most coordinates under noise), which keeps the mesh id, label, selection, colours, textures and
+  point cloud at 100 %, which keeps the mesh id, label, selection, colours, textures and
   custom attributes, and is about twice as fast as ``compute_coord_by_function``; the
-  point cloud comes in through a temporary binary PLY, read straight into the MeshSet;
+  point cloud comes in through a temporary binary PLY, read straight into the MeshSet.
+  The morph computes a + (b − a): deterministic, exact where the old and new coordinate
+  are within a factor of two (most coordinates under noise), else within one unit in the
+  last place of the larger of the two;
 * a point cloud (the morph filter needs faces) goes through three fresh attributes and
   ``compute_coord_by_function``;
 * selections are written with ``compute_selection_by_condition_per_*``: on the index
