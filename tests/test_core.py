@@ -40,7 +40,7 @@ def test_write_vertex_coordinates_keeps_id_label_selection_colours_attributes():
     meshset.write_vertex_coordinates(ms, target)
     mesh = ms.current_mesh()
     assert ms.current_mesh_id() == 0 and mesh.label() == label and ms.mesh_number() == 2
-    # the morph computes a + (b - a): the target to within one rounding, deterministically
+    # the morph computes a + (b - a): deterministic, within one ulp of the larger coordinate
     assert np.array_equal(mesh.vertex_matrix(), before + (target - before))
     assert np.allclose(mesh.vertex_matrix(), target, rtol=0, atol=4 * np.spacing(np.abs(target).max()))
     assert np.array_equal(meshset.vertex_selection(ms), selection)
@@ -59,6 +59,14 @@ def test_write_vertex_coordinates_keeps_id_label_selection_colours_attributes():
     assert np.allclose(np.linalg.norm(normals, axis=1), 1)
     ms.compute_selection_by_condition_per_vertex(condselect="keep_me < 10")   # expressions still work
     assert ms.current_mesh().selected_vertex_number() == 10
+
+
+def test_write_vertex_coordinates_is_exact_where_old_and_new_are_within_a_factor_of_two():
+    ms = sphere(4)
+    before = meshset.vertex_matrix(ms)
+    target = before * np.random.default_rng(0).uniform(0.6, 1.9, size=before.shape)
+    meshset.write_vertex_coordinates(ms, target)
+    assert np.array_equal(meshset.vertex_matrix(ms), target)   # b - a is exact (Sterbenz)
 
 
 def test_write_leaves_no_temporary_file_or_layer():
