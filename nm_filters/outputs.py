@@ -55,8 +55,9 @@ def installed_version(name: str) -> str:
     (``"unknown"`` when none does), without importing the package.
 
     Read from the ``Version:`` line of the wheel's ``<name>-<version>.dist-info/METADATA``
-    beside the package, the usual layout; ``importlib.metadata`` (whose import alone costs
-    ≈ 15 ms of every one-mesh command) only where that is not found.
+    beside the package (the usual layout; its ``Name:`` must be ``name``);
+    ``importlib.metadata`` (whose import alone costs ≈ 15 ms of every one-mesh command)
+    only where that is not found.
 
     Examples
     --------
@@ -68,10 +69,13 @@ def installed_version(name: str) -> str:
         return "unknown"
     found = list(Path(spec.origin).parent.parent.glob(f"{name}-*.dist-info/METADATA"))
     if len(found) == 1:
+        fields = {}
         with contextlib.suppress(OSError), open(found[0], encoding="utf-8") as handle:
             for line in itertools.islice(handle, 32):   # Metadata-Version, Name, Version, ...
-                if line.startswith("Version:"):
-                    return line.split(":", 1)[1].strip()
+                key, _, value = line.partition(":")
+                fields.setdefault(key, value.strip())
+        if re.sub(r"[-_.]+", "_", fields.get("Name", "")).lower() == name.lower() and fields.get("Version"):
+            return fields["Version"]
     from importlib import metadata
     try:
         return metadata.version(name)
