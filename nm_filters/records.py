@@ -211,6 +211,7 @@ def stamp(ms, positions: np.ndarray | None = None) -> MeshRecord:
         n, m = mesh.vertex_number(), mesh.face_number()
         if positions is None or positions.shape != (n, 3):
             positions = meshset.vertex_matrix(ms)
+        positions.flags.writeable = False   # the ground truth: shared, never changed
         rec = MeshRecord(n, m, vertex_index=np.arange(n, dtype=np.int64),
                          face_index=np.arange(m, dtype=np.int64), clean=positions)
         _records.setdefault(ms, {})[ms.current_mesh_id()] = rec
@@ -383,6 +384,11 @@ def clean_positions(ms, current: np.ndarray | None = None) -> np.ndarray:
         The current vertex positions if the caller has them already (saves a read); on a
         mesh no nm filter has touched it is returned as it is, not copied.
 
+    Returns
+    -------
+    (n, 3) float64 array, to be read only: it may be ``current`` or the record's own
+    (read-only) clean positions, which serve as they are while no vertex was removed.
+
     Examples
     --------
     >>> import pymeshlab, nm_filters
@@ -398,7 +404,9 @@ def clean_positions(ms, current: np.ndarray | None = None) -> np.ndarray:
     if rec is None:
         return current
     if not rec.in_mesh:
-        return rec.clean[rec.vertex_index]
+        # the survivors' indices only ever lose entries, in order: as many as there are clean
+        # positions means none was removed, and the record's own (read-only) array serves
+        return rec.clean if len(rec.vertex_index) == len(rec.clean) else rec.clean[rec.vertex_index]
     clean = np.column_stack([meshset.vertex_attribute(ms, name) for name in CLEAN_COORDS])
     made_later = meshset.vertex_attribute(ms, VERTEX_INDEX) < 0.5
     if made_later.any():
@@ -451,7 +459,7 @@ def ground_truth(ms) -> dict:
     if rec is None:
         return {}
     coords = meshset.vertex_matrix(ms)
-    clean = clean_positions(ms, coords)
+    clean = np.array(clean_positions(ms, coords))   # the caller's own copy
     out = {"vertex_index": original_vertex_index(ms), "clean_vertices": clean,
            "displacement": coords - clean}
     if not rec.in_mesh:

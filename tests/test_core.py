@@ -143,6 +143,22 @@ def test_the_positions_read_by_the_check_are_the_stamps_clean_positions_of_that_
     assert np.array_equal(records.clean_positions(ms), first)
 
 
+def test_the_recorded_clean_positions_serve_as_they_are_until_a_removal_and_stay_read_only():
+    ms = sphere(3)
+    clean = meshset.vertex_matrix(ms)
+    nm_filters.apply_coord_noise_gaussian(ms, seed=0)
+    nm_filters.apply_coord_noise_gaussian(ms, seed=1)
+    served = records.clean_positions(ms)
+    assert served is records.mesh_record(ms).clean and not served.flags.writeable
+    assert np.array_equal(served, clean)
+    truth = nm_filters.ground_truth(ms)["clean_vertices"]
+    truth += 1.0   # the caller's own copy
+    assert np.array_equal(records.clean_positions(ms), clean)
+    nm_filters.meshing_remove_vertex_cluster(ms, seed=2)
+    kept = records.original_vertex_index(ms)
+    assert len(kept) < len(clean) and np.array_equal(records.clean_positions(ms), clean[kept])
+
+
 def test_point_cloud_coordinates_are_written_exactly():
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(np.random.default_rng(0).normal(size=(50, 3))))
