@@ -205,10 +205,22 @@ def test_a_format_that_cannot_be_checked_is_loaded_in_a_child_first(tmp_path, sp
 
 
 def test_a_reader_that_never_ends_is_cut_in_one_line(tmp_path, monkeypatch):
-    garbage = tmp_path / "spin.vmi"          # pymeshlab 2025.7 spins for ever on this byte
-    garbage.write_bytes(b"x")
+    mesh = tmp_path / "spin.vmi"             # a format the check cannot finish: read in a child
+    mesh.write_bytes(b"x")
+    monkeypatch.setattr(loading, "_CHILD", "import time; time.sleep(60)")   # a reader that hangs
     monkeypatch.setattr(loading, "child_load_seconds", lambda size: 2.0)
     with pytest.raises(MeshFileError, match=r"spin\.vmi.*did not finish reading it in 2 s"):
+        nm_filters.load(mesh)
+    assert mesh.read_bytes() == b"x"
+
+
+def test_a_one_byte_vmi_is_refused_in_one_line(tmp_path, monkeypatch):
+    """pymeshlab 2025.7's reader mostly spins for ever on it, sometimes says it cannot open
+    it (it reads memory the byte does not fill): either way one line naming the file."""
+    garbage = tmp_path / "spin.vmi"
+    garbage.write_bytes(b"x")
+    monkeypatch.setattr(loading, "child_load_seconds", lambda size: 2.0)
+    with pytest.raises(MeshFileError, match=r"spin\.vmi: pymeshlab (did not finish reading it in 2 s|cannot read it)"):
         nm_filters.load(garbage)
     assert garbage.read_bytes() == b"x"
 
