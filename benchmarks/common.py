@@ -63,6 +63,11 @@ def glue_step_list(coordinates) -> list:
         morphed(ms)
         ms.set_current_mesh(1)
 
+    def layer_removed(ms):
+        at_the_layer(ms)
+        ms.delete_current_mesh()
+        ms.set_current_mesh(0)
+
     return [
         ("face normals", None, lambda ms: ms.compute_normal_per_face()),
         ("'Simple Average' vertex normals", lambda ms: ms.compute_normal_per_face(),
@@ -72,5 +77,5 @@ def glue_step_list(coordinates) -> list:
         ("morph 100 % to the target", loaded,
          lambda ms: ms.compute_coord_linear_morphing(targetmesh=1, percentmorph=100.0)),
         ("removal of the target layer", at_the_layer, lambda ms: ms.delete_current_mesh()),
-        ("vertex-normal normalisation", morphed, lambda ms: ms.apply_normal_normalization_per_vertex()),
+        ("vertex-normal normalisation", layer_removed, lambda ms: ms.apply_normal_normalization_per_vertex()),
     ]

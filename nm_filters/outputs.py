@@ -65,9 +65,8 @@ def installed_version(name: str) -> str:
     (True, 'unknown')
     """
     spec = importlib.util.find_spec(name)
-    if spec is None or not spec.origin:
-        return "unknown"
-    found = list(Path(spec.origin).parent.parent.glob(f"{name}-*.dist-info/METADATA"))
+    found = list(Path(spec.origin).parent.parent.glob(f"{name}-*.dist-info/METADATA")) \
+        if spec is not None and spec.origin else []
     if len(found) == 1:
         fields = {}
         with contextlib.suppress(OSError), open(found[0], encoding="utf-8") as handle:
