@@ -32,9 +32,11 @@ import numpy as np
 import pymeshlab
 
 from .errors import MeshError
+from .kernels.geometry import unit_rows as _unit_rows
 
 __all__ = [
-    "check_is_meshset", "check_meshset", "vertex_matrix", "face_matrix", "has_faces",
+    "check_is_meshset", "check_meshset", "check_coordinates", "vertex_matrix", "face_matrix",
+    "has_faces", "counts", "has_stored_vertex_normals",
     "unit_vertex_normals", "unit_face_normals", "write_vertex_coordinates",
     "set_vertex_selection", "set_face_selection", "vertex_selection", "face_selection",
     "add_vertex_attribute", "add_face_attribute", "vertex_attribute", "face_attribute",
@@ -89,14 +91,29 @@ def check_meshset(filter_name: str, ms, *, requires_faces: bool = False) -> np.n
     """
     check_is_meshset(filter_name, ms)
     mesh = ms.current_mesh()
-    if mesh.vertex_number() == 0:
+    vertices = mesh.vertex_matrix() if mesh.vertex_number() else np.empty((0, 3))
+    check_coordinates(filter_name, vertices, mesh.face_number(), requires_faces=requires_faces)
+    return vertices
+
+
+def check_coordinates(filter_name: str, vertices: np.ndarray, face_count: int, *,
+                      requires_faces: bool = False) -> None:
+    """The checks of :func:`check_meshset` on a mesh's coordinates and face count (shared
+    with :mod:`nm_filters.arrays`): vertices, finite coordinates, faces where required.
+
+    Examples
+    --------
+    >>> check_coordinates("demo", np.zeros((3, 3)), 0, requires_faces=True)
+    Traceback (most recent call last):
+    ...
+    nm_filters.errors.MeshError: demo: the current mesh has no faces (a point cloud); this filter needs faces
+    """
+    if len(vertices) == 0:
         raise MeshError(filter_name, "the current mesh has no vertices")
-    vertices = mesh.vertex_matrix()
     if not np.all(np.isfinite(vertices)):
         raise MeshError(filter_name, "the current mesh has NaN or infinite vertex coordinates")
-    if requires_faces and mesh.face_number() == 0:
+    if requires_faces and face_count == 0:
         raise MeshError(filter_name, "the current mesh has no faces (a point cloud); this filter needs faces")
-    return vertices
 
 
 def as_meshset(what: str, mesh) -> "pymeshlab.MeshSet":
@@ -147,16 +164,15 @@ def has_faces(ms) -> bool:
     return ms.current_mesh().face_number() > 0
 
 
-def _unit_rows(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    norms = np.sqrt(np.einsum("ij,ij->i", a, a))
-    valid = np.isfinite(norms) & (norms > 1e-300)
-    if valid.all():
-        if np.abs(norms - 1.0).max() <= 4 * np.finfo(float).eps:   # unit already (pymeshlab's)
-            return a, valid
-        return a / norms[:, None], valid
-    out = np.zeros(a.shape)
-    out[valid] = a[valid] / norms[valid, None]
-    return out, valid
+def counts(ms) -> tuple[int, int]:
+    """The numbers of vertices and faces of the current mesh."""
+    mesh = ms.current_mesh()
+    return mesh.vertex_number(), mesh.face_number()
+
+
+def has_stored_vertex_normals(ms) -> bool:
+    """Whether the current mesh holds a non-zero vertex normal (a point cloud may have none)."""
+    return bool(np.any(np.linalg.norm(ms.current_mesh().vertex_normal_matrix(), axis=1) > 0))
 
 
 def recompute_normals(ms) -> None:

@@ -33,7 +33,7 @@ from .severity_levels import LEVELS
 __all__ = [
     "Param", "Float", "Int", "Bool", "Choice", "Subset", "Seed", "Point",
     "FilterSpec", "register", "list_filters", "specs", "is_nm_filter", "filter_info", "get_spec",
-    "apply_filter", "install", "suggest", "pymeshlab_filter_names",
+    "apply_filter", "install", "suggest", "pymeshlab_filter_names", "implementation_call",
 ]
 
 #: the package whose modules declare the filters (found by name, imported when first needed)
@@ -216,6 +216,9 @@ class FilterSpec:
     requires_faces: bool = False
     checks: tuple = ()
     function: Callable | None = field(default=None, repr=False)
+    #: the filter written against a target (:mod:`nm_filters.targets`), which ``impl`` runs on
+    #: the MeshSet and :mod:`nm_filters.arrays` on plain arrays; None for MeshSet-only filters
+    core: Callable | None = field(default=None, repr=False)
 
     @property
     def random(self) -> bool:
@@ -302,7 +305,7 @@ def with_parameters_section(doc: str, params: Iterable[Param]) -> str:
 
 
 def register(name: str, *, category: str, params: Iterable[Param], requires_faces: bool = False,
-             checks: Iterable[Callable[[dict], tuple | None]] = ()):
+             checks: Iterable[Callable[[dict], tuple | None]] = (), core: Callable | None = None):
     """Register ``impl`` as the filter ``name`` and return its public function.
 
     Parameters
@@ -318,6 +321,10 @@ def register(name: str, *, category: str, params: Iterable[Param], requires_face
         Refuse point clouds and meshes without faces before anything is touched.
     checks : iterable of callables
         Cross-parameter checks ``check(values) -> None | (parameter, message)``.
+    core : callable, optional
+        The same filter written against a target (``core(target, **call)``), of which
+        ``impl`` is the MeshSet run (:func:`nm_filters.targets.register_on_target` makes both);
+        :mod:`nm_filters.arrays` runs it on arrays.
 
     Returns
     -------
@@ -340,7 +347,7 @@ def register(name: str, *, category: str, params: Iterable[Param], requires_face
             raise ValueError(f"filter {name!r} is registered twice")
         spec = FilterSpec(name, category, params, impl,
                           with_parameters_section(inspect.getdoc(impl) or "", params),
-                          requires_faces, tuple(checks))
+                          requires_faces, tuple(checks), core=core)
 
         @functools.wraps(impl)
         def public(ms, **kwargs):
@@ -359,15 +366,31 @@ def register(name: str, *, category: str, params: Iterable[Param], requires_face
     return decorate
 
 
-def _run(spec: FilterSpec, ms, kwargs: dict):
-    values = spec.resolve(kwargs)
-    checked = meshset.check_meshset(spec.name, ms, requires_faces=spec.requires_faces)
+def implementation_call(spec: FilterSpec, values: dict) -> dict:
+    """The keyword arguments of ``spec``'s implementation for the resolved ``values``: a
+    random filter's ``seed`` resolved (fresh entropy for None, written back into ``values``
+    for the record) and replaced by ``rng``, a ``numpy.random.Generator`` of it.
+
+    Examples
+    --------
+    >>> values = {"sigma": 0.1, "seed": 3}
+    >>> call = implementation_call(get_spec("apply_coord_noise_impulsive"), values)
+    >>> sorted(call), values["seed"]
+    (['rng', 'sigma'], 3)
+    """
     call = dict(values)
     if spec.random:
         seed = resolve_seed(values["seed"])
         values["seed"] = seed
         del call["seed"]
         call["rng"] = np.random.default_rng(seed)
+    return call
+
+
+def _run(spec: FilterSpec, ms, kwargs: dict):
+    values = spec.resolve(kwargs)
+    checked = meshset.check_meshset(spec.name, ms, requires_faces=spec.requires_faces)
+    call = implementation_call(spec, values)
     with records.stamp_before_first_change(ms, checked):
         info = spec.impl(ms, **call) or {}
     current = ms.current_mesh_id()

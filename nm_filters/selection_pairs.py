@@ -5,7 +5,8 @@ with the same draws for the same seed. The pair is declared with :func:`register
 one function that *chooses* — it validates, draws and returns a boolean mask over the
 vertices or the faces of the current mesh, with the facts to record — and the two filters
 are derived from it: the selection writes the mask as the mesh's selection, the removal
-removes the chosen elements through pymeshlab
+removes the chosen elements. All of it is written against a target
+(:mod:`nm_filters.targets`): on a MeshSet, the removal goes through pymeshlab
 (:func:`nm_filters.meshset.remove_vertices` / ``remove_selected_faces``). Both have the same
 parameters, checks and severity-free declaration; only their docstrings differ.
 """
@@ -16,8 +17,8 @@ from typing import Callable, Iterable
 
 import numpy as np
 
-from . import meshset
-from .registry import Param, register
+from .registry import Param
+from .targets import register_on_target
 
 __all__ = ["register_pair", "ELEMENTS"]
 
@@ -25,29 +26,20 @@ __all__ = ["register_pair", "ELEMENTS"]
 ELEMENTS = ("vertex", "face")
 
 
-def _counts(ms) -> tuple[int, int]:
-    mesh = ms.current_mesh()
-    return mesh.vertex_number(), mesh.face_number()
-
-
-def _select(ms, element: str, mask: np.ndarray, *, clear_vertex_selection: bool) -> None:
+def _select(mesh, element: str, mask: np.ndarray, *, clear_vertex_selection: bool) -> None:
     if element == "vertex":
-        meshset.set_vertex_selection(ms, mask)
-        meshset.select_faces_touching_selected_vertices(ms)
-        return
-    meshset.set_face_selection(ms, mask)
-    if clear_vertex_selection:
-        meshset.set_vertex_selection(ms, np.zeros(ms.current_mesh().vertex_number(), dtype=bool))
-
-
-def _remove(ms, element: str, mask: np.ndarray) -> dict:
-    before = _counts(ms)
-    if element == "vertex":
-        meshset.remove_vertices(ms, mask)
+        mesh.select_vertices(mask)
     else:
-        meshset.set_face_selection(ms, mask)
-        meshset.remove_selected_faces(ms)
-    after = _counts(ms)
+        mesh.select_faces(mask, clear_vertex_selection)
+
+
+def _remove(mesh, element: str, mask: np.ndarray) -> dict:
+    before = mesh.counts()
+    if element == "vertex":
+        mesh.remove_vertices(mask)
+    else:
+        mesh.remove_faces(mask)
+    after = mesh.counts()
     return {"removed_vertices": before[0] - after[0], "removed_faces": before[1] - after[1]}
 
 
@@ -61,9 +53,9 @@ def register_pair(choose: Callable, select: str, remove: str, *, element: str, c
     Parameters
     ----------
     choose : callable
-        ``choose(ms, filter_name, **params) -> (mask, info)``: validates (naming
-        ``filter_name`` in its errors), draws, and returns the boolean mask of the chosen
-        vertices or faces of the current mesh and the facts to record. It may write only
+        ``choose(mesh, filter_name, **params) -> (mask, info)``, on a target ``mesh``
+        (:mod:`nm_filters.targets`): validates (naming ``filter_name`` in its errors), draws,
+        and returns the boolean mask of the chosen vertices or faces and the facts to record. It may write only
         what the selection filter writes anyway (the face selection, for example).
     select, remove : str
         The two filter names (``compute_selection_*``, ``meshing_remove_*``).
@@ -93,8 +85,8 @@ def register_pair(choose: Callable, select: str, remove: str, *, element: str, c
     Examples
     --------
     >>> from nm_filters.registry import Seed
-    >>> def _every_face(ms, filter_name, *, rng):
-    ...     return np.ones(ms.current_mesh().face_number(), dtype=bool), {}
+    >>> def _every_face(mesh, filter_name, *, rng):
+    ...     return np.ones(mesh.counts()[1], dtype=bool), {}
     >>> select, remove = register_pair(
     ...     _every_face, "compute_selection_example_faces", "meshing_remove_example_faces",
     ...     element="face", category="example", params=[Seed()],
@@ -104,23 +96,23 @@ def register_pair(choose: Callable, select: str, remove: str, *, element: str, c
         raise ValueError(f"element must be one of {ELEMENTS}, got {element!r}")
     params, checks = tuple(params), tuple(checks)
 
-    def select_impl(ms, **call):
-        mask, info = choose(ms, select, **call)
-        _select(ms, element, mask, clear_vertex_selection=clear_vertex_selection)
+    def select_impl(mesh, **call):
+        mask, info = choose(mesh, select, **call)
+        _select(mesh, element, mask, clear_vertex_selection=clear_vertex_selection)
         return info
 
-    def remove_impl(ms, **call):
-        mask, info = choose(ms, remove, **call)
+    def remove_impl(mesh, **call):
+        mask, info = choose(mesh, remove, **call)
         if record_removed:
-            info.update(_remove(ms, element, mask))
+            info.update(_remove(mesh, element, mask))
         elif mask.any():
-            _remove(ms, element, mask)
+            _remove(mesh, element, mask)
         return info
 
     public = []
     for name, impl, doc in ((select, select_impl, select_doc), (remove, remove_impl, remove_doc)):
         impl.__doc__ = doc
         impl.__module__ = choose.__module__
-        public.append(register(name, category=category, params=params, requires_faces=requires_faces,
-                               checks=checks)(impl))
+        public.append(register_on_target(name, category=category, params=params,
+                                         requires_faces=requires_faces, checks=checks)(impl))
     return tuple(public)

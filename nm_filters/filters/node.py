@@ -7,7 +7,8 @@ uniform on the sphere. ``apply_coord_noise_impulsive`` moves only a fraction of 
 vertices, chosen without replacement, by N(0, σ²).
 
 All filters change the current mesh in place (coordinates, then normals recomputed) and
-return the same MeshSet. A vertex without a defined normal (unreferenced, or only on
+return the same MeshSet; each is written once, against a target (:mod:`nm_filters.targets`),
+so that :mod:`nm_filters.arrays` runs the same code on plain arrays. A vertex without a defined normal (unreferenced, or only on
 degenerate faces) does not move under ``direction='normal'``; how many there were is
 recorded in the history as ``vertices_without_normal``.
 """
@@ -18,12 +19,12 @@ import math
 
 import numpy as np
 
-from .. import meshset, records
 from ..errors import MeshError
 from ..kernels.node import DISTRIBUTIONS, sample
 from ..kernels.geometry import random_unit_vectors
-from ..registry import Bool, Choice, Float, Seed, register
-from ..units import resolve_unit_in_background, unit_param
+from ..registry import Bool, Choice, Float, Seed
+from ..targets import register_on_target
+from ..units import unit_param
 
 __all__ = ["apply_coord_noise_impulsive"] + [f"apply_coord_noise_{d}" for d in DISTRIBUTIONS]
 
@@ -40,31 +41,27 @@ def _common_params():
     ]
 
 
-def _displace(ms, rng, filter_name, *, direction, unit, selected_only, draw):
-    """Validate, draw and write one node-noise displacement; ``draw(rng, eligible_idx)``
-    returns (sorted indices to move, samples)."""
-    vertices = records.positions_before_change(ms)   # read-only
-    faces = meshset.face_matrix(ms, native=True)
-    if direction == "normal" and len(faces) == 0:
-        stored = np.linalg.norm(ms.current_mesh().vertex_normal_matrix(), axis=1)
-        if not np.any(stored > 0):
-            raise MeshError(filter_name, "direction='normal' needs vertex normals, and this point "
-                            "cloud has none (use direction='random' or compute normals first)",
-                            "direction")
+def _displace(mesh, rng, filter_name, *, direction, unit, selected_only, draw):
+    """Validate, draw and write one node-noise displacement of the target ``mesh``
+    (:mod:`nm_filters.targets`); ``draw(rng, eligible_idx)`` returns (sorted indices to move,
+    samples)."""
+    vertices = mesh.vertices   # read-only
+    faces = mesh.faces(native=True)
+    if direction == "normal" and len(faces) == 0 and not mesh.has_stored_vertex_normals():
+        raise MeshError(filter_name, "direction='normal' needs vertex normals, and this point "
+                        "cloud has none (use direction='random' or compute normals first)",
+                        "direction")
     # ℓ of the clean surface (the recorded clean positions, current faces: a chain of noise
-    # filters is scaled to the clean mesh), found on a second core while pymeshlab stamps
-    # the mesh and recomputes normals and this thread draws the samples (the second core
-    # has ℓ to itself: it is the longer of the two)
-    clean = vertices if unit == "absolute" else records.clean_positions(ms, vertices)
-    unit_length = resolve_unit_in_background(filter_name, unit, clean, faces)
-    eligible = np.flatnonzero(meshset.vertex_selection(ms)) if selected_only \
+    # filters is scaled to the clean mesh), possibly found while this thread draws
+    unit_length = mesh.unit_length_later(filter_name, unit)
+    eligible = np.flatnonzero(mesh.vertex_selection()) if selected_only \
         else np.arange(len(vertices))
     info = {"unit_length": None, "moved_vertices": 0}
     if eligible.size == 0:
         info["unit_length"] = unit_length()
         return info
     if direction == "normal":
-        normals, valid = meshset.unit_vertex_normals(ms, recompute=len(faces) > 0)
+        normals, valid = mesh.unit_vertex_normals(recompute=len(faces) > 0)
         moved, samples = draw(rng, eligible)
         keep = valid[moved]
         info["vertices_without_normal"] = int(keep.size - np.count_nonzero(keep))
@@ -86,7 +83,7 @@ def _displace(ms, rng, filter_name, *, direction, unit, selected_only, draw):
     if not np.all(np.isfinite(displaced)):
         raise MeshError(filter_name, "the drawn displacements overflow to infinity; "
                         "use a smaller scale or a lighter-tailed distribution")
-    meshset.write_vertex_coordinates(ms, displaced)
+    mesh.write_vertex_coordinates(displaced)
     info["moved_vertices"] = int(moved.size)
     return info
 
@@ -114,28 +111,29 @@ def _make_distribution_filter(dist):
         checks.append(lambda v: ("high", f"high - low ({v['high']!r} - {v['low']!r}) overflows a float")
                       if not math.isfinite(v["high"] - v["low"]) else None)
 
-    def impl(ms, *, rng, direction, unit, selected_only, **dist_params):
+    def core(mesh, *, rng, direction, unit, selected_only, **dist_params):
         def draw(rng, eligible):
             return eligible, sample(dist.name, rng, eligible.size, **dist_params)
-        return _displace(ms, rng, name, direction=direction, unit=unit,
+        return _displace(mesh, rng, name, direction=direction, unit=unit,
                          selected_only=selected_only, draw=draw)
 
-    impl.__doc__ = _DISTRIBUTION_DOC.format(
+    core.__doc__ = _DISTRIBUTION_DOC.format(
         title=dist.title, names=", ".join(p[0] for p in dist.params), name=name,
         arguments=", ".join(f"{p}={d!r}" for p, d, *_ in dist.params))
-    return register(name, category="node", params=params + _common_params(), checks=checks)(impl)
+    return register_on_target(name, category="node", params=params + _common_params(),
+                              checks=checks)(core)
 
 
 for _dist in DISTRIBUTIONS.values():
     globals()[f"apply_coord_noise_{_dist.name}"] = _make_distribution_filter(_dist)
 
 
-@register("apply_coord_noise_impulsive", category="node", params=[
+@register_on_target("apply_coord_noise_impulsive", category="node", params=[
     Float("sigma", 0.2, "Standard deviation of the impulses, in units of `unit`.", low=0.0, low_open=True),
     Float("fraction", 0.2, "Fraction of the (selected) vertices that move, chosen without replacement.",
           low=0.0, high=1.0),
 ] + _common_params())
-def apply_coord_noise_impulsive(ms, *, rng, sigma, fraction, direction, unit, selected_only):
+def apply_coord_noise_impulsive(mesh, *, rng, sigma, fraction, direction, unit, selected_only):
     """Move a random fraction of the vertices by unit × x, x ~ N(0, σ²) (impulsive noise).
 
     round(fraction × n) vertices are chosen without replacement among the eligible ones
@@ -153,5 +151,5 @@ def apply_coord_noise_impulsive(ms, *, rng, sigma, fraction, direction, unit, se
         chosen = np.sort(rng.choice(eligible, size=count, replace=False))
         return chosen, rng.normal(0.0, sigma, count)
 
-    return _displace(ms, rng, "apply_coord_noise_impulsive", direction=direction, unit=unit,
+    return _displace(mesh, rng, "apply_coord_noise_impulsive", direction=direction, unit=unit,
                      selected_only=selected_only, draw=draw)

@@ -18,13 +18,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import meshset, records
+from .. import meshset
 from ..errors import ParameterError
 from ..kernels.patch import CLASS_NAMES, DEFAULT_THRESHOLDS, classify_eigenvalues, grow_face_mask, \
     nvt_eigenvalues
-from ..registry import Choice, Float, Int, Seed, Subset, register
+from ..records import register_ground_truth
+from ..registry import Choice, Float, Int, Seed, Subset
 from ..selection_pairs import register_pair
-from ..units import resolve_unit, unit_param
+from ..targets import register_on_target
+from ..units import unit_param
 
 __all__ = ["CLASS_ATTRIBUTE", "EIGENVALUE_ATTRIBUTES"]
 
@@ -59,10 +61,10 @@ def _selection_params():
     ]
 
 
-def _classes(ms, filter_name, *, rings, sigma, unit, c1, c2, c3, c4, c5):
-    """Eigenvalues, class codes and the resolved unit length of the current mesh."""
-    vertices, faces = meshset.vertex_matrix(ms), meshset.face_matrix(ms)
-    length = resolve_unit(filter_name, unit, records.clean_positions(ms, vertices), faces)
+def _classes(mesh, filter_name, *, rings, sigma, unit, c1, c2, c3, c4, c5):
+    """Eigenvalues, class codes and the resolved unit length of the target ``mesh``."""
+    vertices, faces = mesh.vertices, mesh.faces()
+    length = mesh.unit_length(filter_name, unit)
     sigma_length = sigma * length
     if not 0 < sigma_length < np.inf:
         raise ParameterError(filter_name, f"sigma={sigma!r} times the {unit} length {length:.6g} "
@@ -77,22 +79,19 @@ def _class_shares(codes) -> dict:
     return {name: int(counts[code]) for name, code in CLASS_NAMES.items()}
 
 
-def _grown(ms, seeds, grow_rings, grow_mode):
+def _grown(mesh, seeds, grow_rings, grow_mode):
     """``seeds`` grown by rings of edge-adjacent faces (numpy, the original's rings) or of
-    vertex-adjacent faces (pymeshlab's own ``apply_selection_dilatation``)."""
+    vertex-adjacent faces (on a MeshSet, pymeshlab's own ``apply_selection_dilatation``)."""
     if grow_mode == "edge":
-        return grow_face_mask(meshset.face_matrix(ms), ms.current_mesh().vertex_number(), seeds,
-                              grow_rings)
+        return grow_face_mask(mesh.faces(), mesh.counts()[0], seeds, grow_rings)
     if grow_rings == 0 or not seeds.any():
         return seeds
-    meshset.set_face_selection(ms, seeds)
-    meshset.dilate_face_selection(ms, grow_rings)
-    return meshset.face_selection(ms)
+    return mesh.grow_faces_by_vertex(seeds, grow_rings)
 
 
-@register("compute_scalar_nvt_class_per_face", category="patch", requires_faces=True,
-          params=_tensor_params())
-def compute_scalar_nvt_class_per_face(ms, *, rings, sigma, unit, c1, c2, c3, c4, c5):
+@register_on_target("compute_scalar_nvt_class_per_face", category="patch", requires_faces=True,
+                    params=_tensor_params())
+def compute_scalar_nvt_class_per_face(mesh, *, rings, sigma, unit, c1, c2, c3, c4, c5):
     """Classify every face as Plane (1), Edge (2), Corner (3) or Transitional (4) by its
     normal voting tensor, into the face quality and face attributes.
 
@@ -122,22 +121,22 @@ def compute_scalar_nvt_class_per_face(ms, *, rings, sigma, unit, c1, c2, c3, c4,
     >>> sorted(set(nm_filters.ground_truth(ms)["nvt_class"].tolist()))
     [1]
     """
-    eigenvalues, codes, length = _classes(ms, "compute_scalar_nvt_class_per_face", rings=rings,
+    eigenvalues, codes, length = _classes(mesh, "compute_scalar_nvt_class_per_face", rings=rings,
                                           sigma=sigma, unit=unit, c1=c1, c2=c2, c3=c3, c4=c4, c5=c5)
-    meshset.write_face_attribute(ms, CLASS_ATTRIBUTE, codes.astype(np.float64))
+    mesh.write_face_attribute(CLASS_ATTRIBUTE, codes.astype(np.float64))
     for k, name in enumerate(EIGENVALUE_ATTRIBUTES):
-        meshset.write_face_attribute(ms, name, eigenvalues[:, k])
-    meshset.set_face_quality_from_attribute(ms, CLASS_ATTRIBUTE)
+        mesh.write_face_attribute(name, eigenvalues[:, k])
+    mesh.set_face_quality_from_attribute(CLASS_ATTRIBUTE)
     return {"unit_length": length, "sigma_length": sigma * length, "class_counts": _class_shares(codes)}
 
 
-def _patches(ms, filter_name, *, rng, classes, probability, grow_rings, grow_mode, **tensor):
-    """The grown patch faces of the current mesh, and the facts to record."""
-    _, codes, length = _classes(ms, filter_name, **tensor)
+def _patches(mesh, filter_name, *, rng, classes, probability, grow_rings, grow_mode, **tensor):
+    """The grown patch faces of the target ``mesh``, and the facts to record."""
+    _, codes, length = _classes(mesh, filter_name, **tensor)
     draws = rng.random(len(codes))
     eligible = np.isin(codes, [CLASS_NAMES[c] for c in classes])
     seeds = eligible & (draws < probability)
-    grown = _grown(ms, seeds, grow_rings, grow_mode)
+    grown = _grown(mesh, seeds, grow_rings, grow_mode)
     info = {"unit_length": length, "sigma_length": tensor["sigma"] * length,
             "class_counts": _class_shares(codes), "seed_faces": int(seeds.sum()),
             "selected_faces": int(grown.sum())}
@@ -192,7 +191,7 @@ compute_selection_patch_by_nvt_class, meshing_remove_nvt_patches = register_pair
     """)
 
 
-@records.register_ground_truth
+@register_ground_truth
 def _nvt_ground_truth(ms) -> dict:
     """``nvt_class`` (m,) int8 (0 for faces made after the classification) and
     ``nvt_eigenvalues`` (m, 3), when the mesh has been classified."""

@@ -18,14 +18,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import meshset
 from ..errors import MeshError, ParameterError
 from ..kernels import sensor_models as models
 from ..kernels.sensor_camera import (NAMED_VIEWPOINTS, camera_frame, incidence_cosines, to_camera,
                               viewpoint_position, winding_number)
 from ..kernels.geometry import bbox_diagonal
 from ..kernels.sensor_raster import visible_faces
-from ..registry import Bool, Choice, Float, Int, Point, Seed, Subset, register
+from ..registry import Bool, Choice, Float, Int, Point, Seed, Subset
+from ..targets import register_on_target
 
 __all__ = ["apply_coord_noise_depth_sensor", "compute_selection_occluded_vertices",
            "meshing_remove_occluded_faces"]
@@ -113,7 +113,7 @@ def check_cameras(name, positions, target, vertices, faces) -> None:
 
 # ---------------------------------------------------------------- sensor noise
 
-@register("apply_coord_noise_depth_sensor", category="sensor", requires_faces=True, params=[
+@register_on_target("apply_coord_noise_depth_sensor", category="sensor", requires_faces=True, params=[
     Choice("model", "kinect_v1", MODELS, "Sensor noise model: 'kinect_v1' (Nguyen et al. 2012), "
            "'kinect_v2' (Fankhauser et al. 2015), 'structured_light' (Khoshelham and Elberink 2012)."),
     *_camera_params(single=True),
@@ -133,7 +133,7 @@ def check_cameras(name, positions, target, vertices, faces) -> None:
          "without it, so a vertex moves identically whether or not the others are selected."),
     Seed(),
 ])
-def apply_coord_noise_depth_sensor(ms, *, rng, model, viewpoint, camera_position, look_at, distance,
+def apply_coord_noise_depth_sensor(mesh, *, rng, model, viewpoint, camera_position, look_at, distance,
                                    scene_scale, working_distance, components, max_angle,
                                    focal_length, selected_only, **constants):
     """Move every vertex as a depth sensor at a virtual camera would misplace it.
@@ -177,8 +177,8 @@ def apply_coord_noise_depth_sensor(ms, *, rng, model, viewpoint, camera_position
     >>> ms = nm_filters.apply_coord_noise_depth_sensor(ms, model="kinect_v2", viewpoint="top", seed=0)
     """
     name = "apply_coord_noise_depth_sensor"
-    vertices = meshset.vertex_matrix(ms)
-    faces = meshset.face_matrix(ms)
+    vertices = np.ascontiguousarray(mesh.vertices)
+    faces = mesh.faces()
     positions, target = _cameras(name, vertices, faces, views=(viewpoint,),
                                  camera_position=camera_position, look_at=look_at, distance=distance)
     position = positions[0]
@@ -190,7 +190,7 @@ def apply_coord_noise_depth_sensor(ms, *, rng, model, viewpoint, camera_position
     scale = scene_scale if scene_scale is not None else \
         working_distance / float(np.linalg.norm(position - target))
     depth = cam[:, 2] * scale
-    normals, valid = meshset.unit_vertex_normals(ms)
+    normals, valid = mesh.unit_vertex_normals()
     cosines = np.clip(np.abs(incidence_cosines(vertices, normals, position)), 0.0, 1.0)
     theta = np.where(valid, np.arccos(cosines), 0.0)
     theta = np.minimum(theta, np.radians(max_angle))
@@ -238,10 +238,10 @@ def apply_coord_noise_depth_sensor(ms, *, rng, model, viewpoint, camera_position
             shift -= np.einsum("ij,ij->i", shift, rays)[:, None] * rays
             moved += shift
     if selected_only:
-        moved = np.where(meshset.vertex_selection(ms)[:, None], moved, vertices)
+        moved = np.where(mesh.vertex_selection()[:, None], moved, vertices)
     if not np.all(np.isfinite(moved)):
         raise MeshError(name, "the modelled displacements are not finite; check the model constants")
-    meshset.write_vertex_coordinates(ms, moved)
+    mesh.write_vertex_coordinates(moved)
     return {"camera_position": position.tolist(), "look_at": target.tolist(),
             "scene_scale": float(scale), "focal_length": float(f),
             "mean_depth_m": float(depth.mean()),
@@ -266,10 +266,10 @@ def _occlusion_params():
     ]
 
 
-def _seen_faces(name, ms, *, viewpoints, camera_position, look_at, distance, resolution,
+def _seen_faces(name, mesh, *, viewpoints, camera_position, look_at, distance, resolution,
                 field_of_view, max_angle, backface_culling):
-    vertices = meshset.vertex_matrix(ms)
-    faces = meshset.face_matrix(ms)
+    vertices = np.ascontiguousarray(mesh.vertices)
+    faces = mesh.faces()
     positions, target = _cameras(name, vertices, faces, views=viewpoints,
                                  camera_position=camera_position, look_at=look_at, distance=distance)
     seen = visible_faces(vertices, faces, positions, target, resolution=resolution,
@@ -284,9 +284,9 @@ def _seen_vertices(n_vertices: int, faces: np.ndarray, seen: np.ndarray) -> np.n
     return mask
 
 
-@register("compute_selection_occluded_vertices", category="sensor", requires_faces=True,
-          params=_occlusion_params())
-def compute_selection_occluded_vertices(ms, **params):
+@register_on_target("compute_selection_occluded_vertices", category="sensor", requires_faces=True,
+                    params=_occlusion_params())
+def compute_selection_occluded_vertices(mesh, **params):
     """Select the vertices that no camera sees: those on no face any camera sees.
 
     A face is seen by a camera when a z-buffer of the whole mesh shows it (self-occlusion),
@@ -303,15 +303,15 @@ def compute_selection_occluded_vertices(ms, **params):
     >>> 0 < ms.current_mesh().selected_vertex_number() < 642
     True
     """
-    vertices, faces, positions, seen = _seen_faces("compute_selection_occluded_vertices", ms, **params)
+    vertices, faces, positions, seen = _seen_faces("compute_selection_occluded_vertices", mesh, **params)
     occluded = ~_seen_vertices(len(vertices), faces, seen)
-    meshset.set_vertex_selection(ms, occluded)
+    mesh.set_vertex_selection(occluded)
     return {"cameras": positions.tolist(), "occluded_vertices": int(occluded.sum())}
 
 
-@register("meshing_remove_occluded_faces", category="sensor", requires_faces=True,
-          params=_occlusion_params())
-def meshing_remove_occluded_faces(ms, **params):
+@register_on_target("meshing_remove_occluded_faces", category="sensor", requires_faces=True,
+                    params=_occlusion_params())
+def meshing_remove_occluded_faces(mesh, **params):
     """Remove the faces that no camera sees, then the vertices left unreferenced.
 
     Holes from occlusion and unreachable angles (see
@@ -328,7 +328,7 @@ def meshing_remove_occluded_faces(ms, **params):
     True
     """
     name = "meshing_remove_occluded_faces"
-    vertices, faces, positions, seen = _seen_faces(name, ms, **params)
+    vertices, faces, positions, seen = _seen_faces(name, mesh, **params)
     if not seen.any():
         raise MeshError(name, "no face is seen from the chosen cameras; nothing would remain",
                         "viewpoints" if params["camera_position"] is None else "camera_position")
@@ -337,6 +337,5 @@ def meshing_remove_occluded_faces(ms, **params):
     degenerate = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),
                                 axis=1) == 0
     keep = seen | (degenerate & on_seen[faces].all(axis=1))
-    meshset.set_face_selection(ms, ~keep)
-    meshset.remove_selected_faces(ms)
+    mesh.remove_faces(~keep)
     return {"cameras": positions.tolist(), "removed_faces": int((~keep).sum())}

@@ -32,9 +32,9 @@ import math
 
 import numpy as np
 
-from .. import meshset, records
 from ..errors import MeshError, ParameterError, warn
 from ..kernels import topology as topo
+from ..records import mesh_record, register_ground_truth
 from ..registry import Choice, Float, Int, Seed
 from ..selection_pairs import register_pair
 
@@ -100,27 +100,27 @@ def _whole_spacing(values):
 
 # ---------------------------------------------------------------- clusters
 
-@records.register_ground_truth
+@register_ground_truth
 def _cluster_centers(ms) -> dict:
     """``cluster_centers``: original indices of the cluster centres chosen on this mesh."""
-    rec = records.mesh_record(ms)
+    rec = mesh_record(ms)
     if rec is None or CENTERS_KEY not in rec.extra:
         return {}
     return {CENTERS_KEY: np.array(rec.extra[CENTERS_KEY], dtype=np.int64)}
 
 
-def _clusters(ms, name, *, rng, center, sigma, divider, radius, hop_unit,
+def _clusters(mesh, name, *, rng, center, sigma, divider, radius, hop_unit,
               count=1, spacing=None, strategy="merged"):
     """Choose the centres and draw the clusters (:func:`nm_filters.kernels.topology.draw_cluster_set`);
     returns (vertex mask, info) and records the centres' original indices.
 
     Validates the mesh-dependent parameters before anything is written.
     """
-    faces = meshset.face_matrix(ms, native=True)
-    n = ms.current_mesh().vertex_number()
+    faces = mesh.faces(native=True)
+    n = mesh.counts()[0]
     graph = topo.HopGraph(faces, n)
     referenced = graph.referenced
-    areas = topo.relative_face_areas(meshset.vertex_matrix(ms), faces) if hop_unit == "area" else None
+    areas = topo.relative_face_areas(mesh.vertices, faces) if hop_unit == "area" else None
     if center is not None:
         if center >= n:
             raise ParameterError(name, f"vertex {center} does not exist; the current mesh has {n} "
@@ -174,18 +174,18 @@ def _clusters(ms, name, *, rng, center, sigma, divider, radius, hop_unit,
     if spacing is not None:
         info.update(spacing_hops=spacing_hops, spacing_used=used,
                     spacing_fallbacks=int(sum(h != spacing_hops for h in used)))
-    original = records.original_vertex_index(ms)[centers]
+    original = mesh.original_vertex_index()[centers]
     info.update(centers=centers, centers_original=original.tolist(),
                 selected_vertices=int(chosen.sum()),
                 regions=int(graph.region_sizes(chosen).size))
-    records.stamp(ms).extra.setdefault(CENTERS_KEY, []).extend(info["centers_original"])
+    mesh.add_cluster_centers(CENTERS_KEY, info["centers_original"])
     return chosen, info
 
 
 # ---------------------------------------------------------------- random vertices and faces
 
-def _random_vertices(ms, name, *, rng, probability):
-    mask = rng.random(ms.current_mesh().vertex_number()) < probability
+def _random_vertices(mesh, name, *, rng, probability):
+    mask = rng.random(mesh.counts()[0]) < probability
     return mask, {"selected_vertices": int(mask.sum())}
 
 
@@ -222,8 +222,8 @@ compute_selection_random_vertices, meshing_remove_random_vertices = register_pai
     """)
 
 
-def _random_faces(ms, name, *, rng, probability):
-    mask = rng.random(ms.current_mesh().face_number()) < probability
+def _random_faces(mesh, name, *, rng, probability):
+    mask = rng.random(mesh.counts()[1]) < probability
     return mask, {"selected_faces": int(mask.sum())}
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["unique_edges", "unique_edge_ends", "length_sum", "segment_halves", "mean_length", "mean_edge_length", "bbox_diagonal", "face_areas",
-           "random_unit_vectors", "nonmanifold_edge_count"]
+           "random_unit_vectors", "nonmanifold_edge_count", "unit_rows"]
 
 
 def _edge_keys(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, int]:
@@ -203,3 +203,25 @@ def nonmanifold_edge_count(faces: np.ndarray, n_vertices: int) -> int:
         return 0
     _, counts = unique_edges(faces, n_vertices, return_counts=True)
     return int((counts > 2).sum())
+
+
+def unit_rows(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The rows of ``a`` (k, 3) made unit, zero where a row has no direction (zero, tiny or
+    not finite), and a mask of the rows that have one; ``a`` itself when its rows are unit
+    already (pymeshlab's normals).
+
+    Examples
+    --------
+    >>> rows, valid = unit_rows(np.array([[0.0, 0.0, 2.0], [0.0, 0.0, 0.0]]))
+    >>> rows.tolist(), valid.tolist()
+    ([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]], [True, False])
+    """
+    norms = np.sqrt(np.einsum("ij,ij->i", a, a))
+    valid = np.isfinite(norms) & (norms > 1e-300)
+    if valid.all():
+        if np.abs(norms - 1.0).max() <= 4 * np.finfo(float).eps:   # unit already (pymeshlab's)
+            return a, valid
+        return a / norms[:, None], valid
+    out = np.zeros(a.shape)
+    out[valid] = a[valid] / norms[valid, None]
+    return out, valid
