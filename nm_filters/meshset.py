@@ -32,7 +32,6 @@ import numpy as np
 import pymeshlab
 
 from .errors import MeshError
-from .kernels.geometry import unit_rows as _unit_rows
 
 __all__ = [
     "check_is_meshset", "check_meshset", "check_coordinates", "vertex_matrix", "face_matrix",
@@ -162,6 +161,11 @@ def face_matrix(ms, *, native: bool = False) -> np.ndarray:
 def has_faces(ms) -> bool:
     """Whether the current mesh has at least one face."""
     return ms.current_mesh().face_number() > 0
+
+
+def _unit_rows(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    from .kernels.geometry import unit_rows   # kernels are not imported with nm_filters
+    return unit_rows(a)
 
 
 def counts(ms) -> tuple[int, int]:

@@ -51,7 +51,7 @@ from .errors import MeshError
 
 __all__ = ["VERTEX_INDEX", "CLEAN_COORDS", "FACE_INDEX", "stamp", "stamp_before_first_change",
            "positions_before_change", "record", "history", "original_vertex_index", "clean_positions", "write_attributes",
-           "pymeshlab_filter", "ground_truth", "register_ground_truth", "original_counts",
+           "pymeshlab_filter", "ground_truth", "ground_truth_fields", "register_ground_truth", "original_counts",
            "mesh_record"]
 
 VERTEX_INDEX = "nm_vertex_index"
@@ -459,21 +459,38 @@ def ground_truth(ms) -> dict:
     if rec is None:
         return {}
     coords = meshset.vertex_matrix(ms)
-    clean = np.array(clean_positions(ms, coords))   # the caller's own copy
-    out = {"vertex_index": original_vertex_index(ms), "clean_vertices": clean,
-           "displacement": coords - clean}
     if not rec.in_mesh:
-        out["face_index"] = rec.face_index.copy()
+        face_index = rec.face_index.copy()
     else:
-        face_index = meshset.face_attribute(ms, FACE_INDEX)
-        out["face_index"] = _original_index(face_index) if face_index is not None \
+        stored = meshset.face_attribute(ms, FACE_INDEX)
+        face_index = _original_index(stored) if stored is not None \
             else np.full(ms.current_mesh().face_number(), -1, dtype=np.int64)
-    n0, m0 = original_counts(ms)
-    if n0 >= 0:
-        out["removed_vertices"] = _removed_mask(n0, out["vertex_index"])
-        out["removed_faces"] = _removed_mask(m0, out["face_index"])
+    out = ground_truth_fields(coords, np.array(clean_positions(ms, coords)),   # the caller's own copy
+                              original_vertex_index(ms), face_index, original_counts(ms))
     for provider in _providers:
         out.update(provider(ms))
+    return out
+
+
+def ground_truth_fields(coords: np.ndarray, clean: np.ndarray, vertex_index: np.ndarray,
+                        face_index: np.ndarray, counts: tuple[int, int]) -> dict:
+    """The common fields of :func:`ground_truth` from the current and clean positions, the
+    original indices of the current vertices and faces and the original counts (-1: unknown;
+    then no ``removed_*`` masks). Shared with :mod:`nm_filters.arrays`.
+
+    Examples
+    --------
+    >>> fields = ground_truth_fields(np.ones((2, 3)), np.zeros((2, 3)), np.array([0, 2]),
+    ...                              np.array([1]), (3, 2))
+    >>> fields["removed_vertices"].tolist(), fields["removed_faces"].tolist()
+    ([False, True, False], [True, False])
+    """
+    out = {"vertex_index": vertex_index, "clean_vertices": clean, "displacement": coords - clean,
+           "face_index": face_index}
+    n0, m0 = counts
+    if n0 >= 0:
+        out["removed_vertices"] = _removed_mask(n0, vertex_index)
+        out["removed_faces"] = _removed_mask(m0, face_index)
     return out
 
 

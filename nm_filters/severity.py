@@ -30,7 +30,7 @@ from .errors import ParameterError
 from .registry import get_spec
 from .severity_levels import LEVELS
 
-__all__ = ["LEVELS", "levels", "corrupt", "is_noise_filter", "is_removal_filter"]
+__all__ = ["LEVELS", "levels", "level_parameters", "corrupt", "is_noise_filter", "is_removal_filter"]
 
 
 def is_noise_filter(name: str) -> bool:
@@ -102,6 +102,18 @@ def corrupt(ms, name: str, severity: int, seed: int | None = None):
     >>> ms = corrupt(ms, "apply_coord_noise_gaussian", 2, seed=0)
     >>> ms = corrupt(ms, "meshing_remove_random_faces", 1, seed=0)
     """
+    return get_spec(name).function(ms, **level_parameters(name, severity, seed))
+
+
+def level_parameters(name: str, severity: int, seed: int | None = None) -> dict:
+    """The parameters :func:`corrupt` gives the filter ``name`` at ``severity`` (checked, 1..5),
+    ``seed`` included for a random filter (shared with :func:`nm_filters.arrays.corrupt`).
+
+    Examples
+    --------
+    >>> level_parameters("apply_coord_noise_gaussian", 3, seed=1)
+    {'mean': 0.0, 'sigma': 0.2, 'seed': 1}
+    """
     spec = get_spec(name)
     if isinstance(severity, bool) or not isinstance(severity, int) or not 1 <= severity <= 5:
         raise ParameterError(name, f"severity must be an integer from 1 to 5, got {severity!r}",
@@ -109,5 +121,5 @@ def corrupt(ms, name: str, severity: int, seed: int | None = None):
     params = levels(name)[severity]
     if spec.random:
         params["seed"] = seed
-    return spec.function(ms, **params)
+    return params
 

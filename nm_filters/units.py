@@ -35,11 +35,13 @@ def unit_param(default: str = "mean_edge", what: str = "displacements") -> "Choi
                   "'bbox_diag' (bounding-box diagonal) or 'absolute' (mesh units).")
 
 
-def resolve_unit(filter_name: str, unit: str, vertices: np.ndarray, faces: np.ndarray) -> float:
+def resolve_unit(filter_name: str, unit: str, vertices: np.ndarray, faces: np.ndarray, *,
+                 mean_edge: Callable[[np.ndarray, np.ndarray], float] = mean_edge_length) -> float:
     """The length of one ``unit`` on the mesh ``(vertices, faces)``.
 
     Raises MeshError (naming ``unit``) when the unit is undefined: ``mean_edge`` on a mesh
-    without faces, or a zero length.
+    without faces, or a zero length. ``mean_edge(vertices, faces)`` measures ℓ (numpy's
+    sort of the edge keys; :mod:`nm_filters.arrays` passes its compiled loop).
 
     Examples
     --------
@@ -53,7 +55,7 @@ def resolve_unit(filter_name: str, unit: str, vertices: np.ndarray, faces: np.nd
         if len(faces) == 0:
             raise MeshError(filter_name, "unit='mean_edge' needs a mesh with faces; this is a "
                             "point cloud (use unit='bbox_diag' or 'absolute')", "unit")
-        length = mean_edge_length(vertices, faces)
+        length = mean_edge(vertices, faces)
     else:
         length = bbox_diagonal(vertices)
     if not length > 0:

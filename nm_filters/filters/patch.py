@@ -28,7 +28,7 @@ from ..selection_pairs import register_pair
 from ..targets import register_on_target
 from ..units import unit_param
 
-__all__ = ["CLASS_ATTRIBUTE", "EIGENVALUE_ATTRIBUTES"]
+__all__ = ["CLASS_ATTRIBUTE", "EIGENVALUE_ATTRIBUTES", "nvt_ground_truth"]
 
 CLASS_ATTRIBUTE = "nm_nvt_class"
 EIGENVALUE_ATTRIBUTES = ("nm_nvt_l1", "nm_nvt_l2", "nm_nvt_l3")
@@ -195,8 +195,14 @@ compute_selection_patch_by_nvt_class, meshing_remove_nvt_patches = register_pair
 def _nvt_ground_truth(ms) -> dict:
     """``nvt_class`` (m,) int8 (0 for faces made after the classification) and
     ``nvt_eigenvalues`` (m, 3), when the mesh has been classified."""
-    codes = meshset.face_attribute(ms, CLASS_ATTRIBUTE)
+    return nvt_ground_truth(lambda name: meshset.face_attribute(ms, name))
+
+
+def nvt_ground_truth(face_attribute) -> dict:
+    """The NVT fields of the ground truth from ``face_attribute(name)`` (an array, or None
+    when absent): of a MeshSet's current mesh, or of :mod:`nm_filters.arrays`' result."""
+    codes = face_attribute(CLASS_ATTRIBUTE)
     if codes is None:
         return {}
     return {"nvt_class": np.rint(codes).astype(np.int8),
-            "nvt_eigenvalues": np.column_stack([meshset.face_attribute(ms, n) for n in EIGENVALUE_ATTRIBUTES])}
+            "nvt_eigenvalues": np.column_stack([face_attribute(n) for n in EIGENVALUE_ATTRIBUTES])}
