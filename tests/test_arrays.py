@@ -304,8 +304,7 @@ def test_corrupt_on_arrays_is_corrupt_on_a_meshset():
 def _corrupt_in_worker(task):
     index, epoch = task
     vertices, faces = na.icosphere(3)
-    from nm_filters.randomness import child_seed
-    seed = child_seed(1234, epoch, index)
+    seed = na.sample_seed(1234, epoch, index)
     result = na.corrupt(vertices, faces, ("apply_coord_noise_gaussian", "meshing_remove_random_faces")[index % 2],
                         1 + index % 5, seed=seed)
     return index, result.vertices.tobytes(), result.faces.tobytes()
@@ -320,7 +319,7 @@ def test_spawned_and_forked_workers_give_the_results_of_one_process(method):
 
 
 def test_the_data_loader_pattern_makes_an_epoch_whatever_the_number_of_workers():
-    """docs/on_the_fly.md's pattern: the seed of a sample is child_seed(base, epoch, index),
+    """docs/on_the_fly.md's pattern: the seed of a sample is sample_seed(base, epoch, index),
     so a sample's corruption depends on neither the worker nor the order it runs in."""
     epoch = [(i, 3) for i in range(8)]
     one = dict((i, (v, f)) for i, v, f in map(_corrupt_in_worker, epoch))

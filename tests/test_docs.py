@@ -1,4 +1,4 @@
-"""The code blocks of README.md and docs/quickstart.md run as written in an empty folder.
+"""The code blocks of README.md, docs/quickstart.md and docs/on_the_fly.md run as written in an empty folder.
 
 Each document runs in its own fresh temporary folder, its blocks in order: the ``python``
 blocks as one session (one namespace), each line of a ``bash`` block as a command. An
@@ -28,6 +28,7 @@ NOT_RUN_HERE = {
 LEFT_BEHIND = {
     "README.md": ["noisy.ply"],
     "docs/quickstart.md": ["bunny_noisy.ply", "in.obj", "out.ply", "out.ply.json", "out.ply.npz"],
+    "docs/on_the_fly.md": ["holed.ply"],
 }
 _BLOCK = re.compile(r"^```(\w+)\n(.*?)^```", re.S | re.M)
 

@@ -44,12 +44,13 @@ import numpy as np
 
 from ..errors import MeshError, ParameterError
 from ..meshset import check_coordinates
+from ..randomness import child_seed
 from ..records import ground_truth_fields
 from ..registry import FilterSpec, implementation_call, specs
 from ..severity import level_parameters
 from ._target import ArrayTarget
 
-__all__ = ["CATEGORIES", "Result", "corrupt", "icosphere", "filter_names"]
+__all__ = ["CATEGORIES", "Result", "Truth", "corrupt", "icosphere", "filter_names", "sample_seed"]
 
 #: the filter categories that have an array version
 CATEGORIES = ("node", "topology", "patch", "sensor")
@@ -258,6 +259,22 @@ def corrupt(vertices, faces=None, name: str = "apply_coord_noise_gaussian", leve
                              + ", ".join(CATEGORIES) + ")", "name")
     return _FUNCTIONS[name](vertices, faces, normals=normals, selection=selection,
                             **level_parameters(name, level, seed))
+
+
+def sample_seed(seed: int, epoch: int, index: int) -> int:
+    """The seed of sample ``index`` in epoch ``epoch`` of a training run seeded ``seed``.
+
+    A data loader that corrupts each sample with this seed gives every sample of an epoch
+    the same corruption whatever the number of workers and the order they take the samples
+    in, and another one in the next epoch (docs/on_the_fly.md). The same in every process
+    and on every machine (:func:`nm_filters.randomness.child_seed`).
+
+    Examples
+    --------
+    >>> sample_seed(0, 1, 5) == sample_seed(0, 1, 5) != sample_seed(0, 2, 5)
+    True
+    """
+    return child_seed(seed, "epoch", epoch, "sample", index)
 
 
 def icosphere(subdivisions: int = 2) -> tuple[np.ndarray, np.ndarray]:
