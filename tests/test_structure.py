@@ -140,3 +140,22 @@ def test_the_developer_guides_example_filter_runs_as_written():
         "else:\n    raise AssertionError('crossed bounds accepted')\n"
         "assert 'high : float, default 0.3' in nm_filters.apply_coord_noise_band.__doc__\n")
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+
+
+#: filter modules written against a target (nm_filters/targets.py): no MeshSet in them
+TARGET_MODULES = ["nm_filters.filters.node", "nm_filters.filters.topology", "nm_filters.filters.patch",
+                  "nm_filters.filters.sensor", "nm_filters.selection_pairs", "nm_filters.arrays",
+                  "nm_filters.arrays._target"]
+
+
+def test_filters_written_against_a_target_import_no_pymeshlab_and_call_no_meshset_method():
+    import pymeshlab
+    methods = {n for n in dir(pymeshlab.MeshSet) + dir(pymeshlab.Mesh) if not n.startswith("_")}
+    for name in TARGET_MODULES:
+        assert not any(m.split(".")[0] == "pymeshlab" for m in IMPORTS[name]), name
+        tree = ast.parse(MODULES[name].read_text(encoding="utf-8"))
+        called = {node.func.attr for node in ast.walk(tree)
+                  if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                  and node.func.attr in methods
+                  and getattr(node.func.value, "id", None) != "meshset"}   # the glue's own helpers
+        assert not called, f"{name} calls MeshSet methods {sorted(called)}"

@@ -50,6 +50,14 @@ def unit_vertex_normals(vertices, faces):
     return sums, valid
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _distance(vertices, a, b):
+    dx = vertices[b, 0] - vertices[a, 0]
+    dy = vertices[b, 1] - vertices[a, 1]
+    dz = vertices[b, 2] - vertices[a, 2]
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
 #: neighbours of larger index a vertex's row of the fast path holds (one 32-byte row per
 #: vertex; a vertex with more sends the whole mesh down the listing path)
 _ROW = 7
@@ -78,10 +86,7 @@ def _edge_sum_in_rows(vertices, faces):
                     return 0.0, -1
                 table[lo, 0] = used + 1
                 table[lo, used + 1] = hi
-                dx = vertices[hi, 0] - vertices[lo, 0]
-                dy = vertices[hi, 1] - vertices[lo, 1]
-                dz = vertices[hi, 2] - vertices[lo, 2]
-                total += np.sqrt(dx * dx + dy * dy + dz * dz)
+                total += _distance(vertices, lo, hi)
                 count += 1
     return total, count
 
@@ -113,10 +118,7 @@ def _edge_sum_listed(vertices, faces):
             hi = others[t]
             if seen[hi] != lo:
                 seen[hi] = lo
-                dx = vertices[hi, 0] - vertices[lo, 0]
-                dy = vertices[hi, 1] - vertices[lo, 1]
-                dz = vertices[hi, 2] - vertices[lo, 2]
-                total += np.sqrt(dx * dx + dy * dy + dz * dz)
+                total += _distance(vertices, lo, hi)
                 count += 1
     return total, count
 
