@@ -178,6 +178,10 @@ def test_a_trimesh_like_object_stands_for_the_two_arrays():
     expected = na.meshing_remove_random_faces(vertices, faces, probability=0.2, seed=5)
     assert got.vertices.tobytes() == expected.vertices.tobytes()
     assert got.faces.tobytes() == expected.faces.tobytes()
+    by_level = na.corrupt(mesh, "apply_coord_noise_gamma", 4, seed=5)
+    assert by_level.vertices.tobytes() == na.corrupt(vertices, faces, "apply_coord_noise_gamma", 4,
+                                                     seed=5).vertices.tobytes()
+    assert mesh.vertices.tobytes() == vertices.tobytes()
 
 
 @pytest.mark.parametrize("name, params, kwargs, error", [

@@ -37,6 +37,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import inspect
 from collections.abc import Mapping
 
@@ -54,6 +55,15 @@ __all__ = ["CATEGORIES", "Result", "Truth", "corrupt", "icosphere", "filter_name
 
 #: the filter categories that have an array version
 CATEGORIES = ("node", "topology", "patch", "sensor")
+
+
+#: the fields of every ground truth (:func:`nm_filters.records.ground_truth_fields`)
+_COMMON_FIELDS = ("vertex_index", "clean_vertices", "displacement", "face_index", "removed_vertices",
+                  "removed_faces")
+
+
+def _itself(value):
+    return value
 
 
 class Truth(Mapping):
@@ -93,49 +103,43 @@ class Result:
         Every parameter as used, the resolved seed included.
     """
 
-    __slots__ = ("vertices", "faces", "truth", "info", "parameters")
+    __slots__ = ("vertices", "faces", "truth", "info", "parameters", "_target", "_common")
 
     def __init__(self, target: ArrayTarget, info: dict, parameters: dict):
-        vertices, faces = target.vertices, target.faces()
-        current = vertices if target.coordinates is None else target.coordinates
         self.info, self.parameters = info, parameters
+        self._target, self._common = target, None
+        faces = target.faces()
+        current = target.vertices if target.coordinates is None else target.coordinates
         if target.kept_vertices is None:
             self.vertices, self.faces = current, faces
-            vertex_index = lambda: np.arange(len(vertices), dtype=np.int64)   # noqa: E731
-            face_index = lambda: np.arange(len(faces), dtype=np.int64)        # noqa: E731
-        else:
-            kept_v, kept_f = target.kept_vertices, target.kept_faces
-            new_index = np.cumsum(kept_v) - 1
-            self.vertices, self.faces = current[kept_v], new_index[faces[kept_f]]
-            vertex_index = lambda: np.flatnonzero(kept_v)   # noqa: E731
-            face_index = lambda: np.flatnonzero(kept_f)     # noqa: E731
-        out = self.vertices
-
-        def fields():
-            index = vertex_index()
-            clean = np.array(vertices[index]) if target.kept_vertices is not None else np.array(vertices)
-            return ground_truth_fields(out, clean, index, face_index(), (len(vertices), len(faces)))
-
-        common = {}
-
-        def field(key):
-            if not common:
-                common.update(fields())
-            return common[key]
-
-        makers = {key: (lambda key=key: field(key)) for key in (
-            "vertex_index", "clean_vertices", "displacement", "face_index", "removed_vertices",
-            "removed_faces")}
+        else:   # the survivors in their order, as pymeshlab compacts a mesh
+            new_index = np.cumsum(target.kept_vertices) - 1
+            self.vertices, self.faces = current[target.kept_vertices], new_index[faces[target.kept_faces]]
+        makers = {key: functools.partial(self._common_field, key) for key in _COMMON_FIELDS}
         for key, value in target.extra.items():
-            makers[key] = lambda value=value: value.copy()
+            makers[key] = value.copy
         if target.face_attributes:
             from ..filters.patch import nvt_ground_truth
-            nvt = nvt_ground_truth(target.face_attributes.get)
-            for key, value in nvt.items():
-                makers[key] = lambda value=value: value
+            for key, value in nvt_ground_truth(target.face_attributes.get).items():
+                makers[key] = functools.partial(_itself, value)
         for element, mask in target.selections.items():
-            makers[f"{element}_selection"] = lambda mask=mask: np.array(mask, dtype=bool)
+            makers[f"{element}_selection"] = functools.partial(np.array, mask, dtype=bool)
         self.truth = Truth(makers)
+
+    def _common_field(self, key: str):
+        """One of the fields every ground truth has (:func:`nm_filters.records.ground_truth_fields`),
+        all made at the first read of one."""
+        if self._common is None:
+            target = self._target
+            n, m = len(target.vertices), len(target.faces())
+            if target.kept_vertices is None:
+                vertex_index, face_index = np.arange(n, dtype=np.int64), np.arange(m, dtype=np.int64)
+                clean = np.array(target.vertices)
+            else:
+                vertex_index, face_index = np.flatnonzero(target.kept_vertices), np.flatnonzero(target.kept_faces)
+                clean = target.vertices[vertex_index]
+            self._common = ground_truth_fields(self.vertices, clean, vertex_index, face_index, (n, m))
+        return self._common[key]
 
     def __iter__(self):
         return iter((self.vertices, self.faces, self.truth))
@@ -240,10 +244,13 @@ def filter_names() -> list[str]:
     return [spec.name for spec in specs() if spec.category in CATEGORIES]
 
 
-def corrupt(vertices, faces=None, name: str = "apply_coord_noise_gaussian", level: int = 1, *,
-            seed: int | None = None, normals=None, selection=None) -> Result:
+def corrupt(vertices, faces, name, level=None, *, seed: int | None = None, normals=None,
+            selection=None) -> Result:
     """Apply the noise filter ``name`` at severity ``level`` 1..5, as
     :func:`nm_filters.corrupt` does on a MeshSet (same parameters, same result).
+
+    ``corrupt(vertices, faces, name, level)``, or ``corrupt(mesh, name, level)`` with an
+    object that has ``.vertices`` and ``.faces``.
 
     Examples
     --------
@@ -252,6 +259,8 @@ def corrupt(vertices, faces=None, name: str = "apply_coord_noise_gaussian", leve
     >>> int(truth["removed_faces"].sum()) > 0
     True
     """
+    if isinstance(faces, str):   # corrupt(mesh, name, level)
+        faces, name, level = None, faces, name
     if name not in _FUNCTIONS:
         from ..registry import get_spec
         get_spec(name)   # an unknown name: UnknownFilterError with suggestions

@@ -8,9 +8,10 @@ vertices, chosen without replacement, by N(0, σ²).
 
 All filters change the current mesh in place (coordinates, then normals recomputed) and
 return the same MeshSet; each is written once, against a target (:mod:`nm_filters.targets`),
-so that :mod:`nm_filters.arrays` runs the same code on plain arrays. A vertex without a defined normal (unreferenced, or only on
-degenerate faces) does not move under ``direction='normal'``; how many there were is
-recorded in the history as ``vertices_without_normal``.
+so that :mod:`nm_filters.arrays` runs the same code on plain arrays. A vertex without a
+defined normal (unreferenced, or only on degenerate faces) does not move under
+``direction='normal'``; how many there were is recorded in the history as
+``vertices_without_normal``.
 """
 
 from __future__ import annotations
