@@ -37,6 +37,19 @@ _ALL_IMAGES = """
 _PAINTED = """
 new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r('true'))))
 """
+# polls a condition every 100 ms until it is true or the time is up; its last value, as JSON
+_POLL = """
+(async () => {
+  const end = Date.now() + %(ms)d;
+  let value = null;
+  while (Date.now() < end) {
+    try { value = (%(condition)s); } catch (e) { value = null; }
+    if (value) break;
+    await new Promise(r => setTimeout(r, 100));
+  }
+  return JSON.stringify(value);
+})()
+"""
 _TIMES = """
 JSON.stringify((() => {
   const nav = performance.getEntriesByType('navigation')[0];
@@ -62,6 +75,7 @@ class PageVisit:
     times: dict = field(default_factory=dict)
     screenshot: bytes = b""
     wall_load_s: float = 0.0
+    until: object = None
 
 
 class _Browser:
@@ -148,7 +162,8 @@ def _evaluate(browser: _Browser, session: str, expression: str, timeout: float =
 
 
 def visit(page: Path, *, width: int = 1400, height: int = 1000, load_all_images: bool = True,
-          full_page: bool = False, binary: str | None = None) -> PageVisit:
+          full_page: bool = False, binary: str | None = None, query: str = "",
+          until: str | None = None, timeout: float = 60.0) -> PageVisit:
     """Open ``page`` (a local HTML file) in headless Chromium and look at it.
 
     Returns the console errors, uncaught exceptions and failed loads (``errors``), the number
@@ -156,7 +171,9 @@ def visit(page: Path, *, width: int = 1400, height: int = 1000, load_all_images:
     (``dom_ready_ms``, ``load_ms``, ``first_paint_ms`` from the Performance API), the wall time
     from navigation to the load event, and a PNG screenshot of the first screen (of the whole
     page with ``full_page``), taken after every image loaded and was painted when
-    ``load_all_images``.
+    ``load_all_images``. ``query`` is appended to the page's URL (``?q=...``); ``until`` is a
+    JavaScript expression polled after the load event until it is true (a search that fills
+    the page from a script), for at most ``timeout`` seconds; its last value is ``out.until``.
     """
     binary = binary or find_chromium()
     if binary is None:
@@ -171,9 +188,12 @@ def visit(page: Path, *, width: int = 1400, height: int = 1000, load_all_images:
         browser.send("Emulation.setDeviceMetricsOverride", {"width": width, "height": height,
                                                             "deviceScaleFactor": 1, "mobile": False}, session)
         start = time.perf_counter()
-        browser.send("Page.navigate", {"url": Path(page).resolve().as_uri()}, session)
+        browser.send("Page.navigate", {"url": Path(page).resolve().as_uri() + query}, session)
         browser.wait_for("Page.loadEventFired")
         out = PageVisit(wall_load_s=time.perf_counter() - start)
+        if until:
+            out.until = _evaluate(browser, session, _POLL % {"condition": until, "ms": int(timeout * 1000)},
+                                  timeout=timeout + 10)
         out.times = _evaluate(browser, session, _TIMES)
         if load_all_images:
             images = _evaluate(browser, session, _ALL_IMAGES)

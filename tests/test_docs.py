@@ -23,11 +23,13 @@ NOT_RUN_HERE = {
     "pip install": "installation: the test environment is the installed package",
     "python -m pytest": "the test suite itself",
     "nm-filters demo": "about 20 s: tests/test_demo.py runs the same command",
+    "python docs/build.py": "a few minutes: tests/test_site.py builds the site and opens it in Chromium",
 }
 # what each document's blocks leave in the folder: proof that they really ran
 LEFT_BEHIND = {
     "README.md": ["noisy.ply"],
     "docs/quickstart.md": ["bunny_noisy.ply", "in.obj", "out.ply", "out.ply.json", "out.ply.npz"],
+    "docs/site/index.md": [],  # the site's home page: its block only computes
 }
 _BLOCK = re.compile(r"^```(\w+)\n(.*?)^```", re.S | re.M)
 

@@ -180,7 +180,7 @@ def generate_virtual_scan(ms, *, rng, model, viewpoints, view_count, camera_posi
       round(8 · disparity); nothing at or beyond 10 m. Without simdepth's per-pixel
       distortion table (data we do not have).
     * ``tof`` [6]_: Azure Kinect NFOV-class time of flight: σ(z) = 17 mm · z / 3.86 m plus a
-      bias smooth over the image and fixed per view, |bias| ≤ 11 mm + 0.1 % z; nothing
+      bias smooth over the image and fixed per view, the bias at most 11 mm + 0.1 % z; nothing
       outside 0.5–3.86 m. Multipath interference is out of scope.
     * ``lidar`` [7]_: range r + N(0, σ²), σ = accuracy · (1 + r · ppm · 10⁻⁶ / accuracy);
       the beam direction jitters by N(0, beam_jitter²) per axis (the sample is reported
