@@ -86,8 +86,11 @@ def assert_same(name, variant, vertices, faces, seed=7):
             getattr(na, name)(vertices, faces, selection=selection, **kwargs)
         assert str(raised.value) == str(error)
         return
+    before = vertices.tobytes(), faces.tobytes()
     result = getattr(na, name)(vertices, faces, selection=selection, **kwargs)
     out_v, out_f, truth = result
+    dict(truth)
+    assert (vertices.tobytes(), faces.tobytes()) == before   # the input is never changed
     assert out_v is result.vertices and out_f is result.faces and truth is result.truth
     tolerance = 1e-12 * float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
     np.testing.assert_array_equal(out_f, meshset.face_matrix(ms))
@@ -134,6 +137,17 @@ def test_every_filter_of_the_categories_has_an_array_version():
         signature = function.__signature__.parameters
         assert [p for p in signature][4:] == [p.name for p in spec.params]
         assert all(signature[p.name].default == p.default for p in spec.params)
+
+
+def test_no_array_filter_needs_a_meshset(monkeypatch):
+    def refuse(*args, **kwargs):
+        raise AssertionError("a MeshSet was made")
+    monkeypatch.setattr(pymeshlab.MeshSet, "__init__", refuse)
+    monkeypatch.setattr(pymeshlab.Mesh, "__init__", refuse)
+    vertices, faces = na.icosphere(2)
+    for name in NAMES:
+        result = getattr(na, name)(vertices, faces, selection=np.ones(len(vertices), bool))
+        assert len(dict(result.truth)) >= 6
 
 
 def test_the_same_seed_draws_the_same_and_another_seed_differs():
