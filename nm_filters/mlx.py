@@ -29,6 +29,7 @@ from pathlib import Path
 import pymeshlab
 
 from .errors import NMFilterError, ParameterError, UnknownFilterError
+from .legacy_filters import legacy_step, unknown_filter_hint
 from .pipeline import Percent, Pipeline, Step, absolute, percent, pymeshlab_arguments
 from .pymeshlab_params import renames
 from .registry import list_filters, pymeshlab_filter_names
@@ -134,6 +135,10 @@ def load_mlx(path, *, lengths: str = "relative", seed: int = 0, name: str | None
     steps, unknown = [], []
     for element in root:
         gui = element.get("name", "")
+        old = legacy_step(element, lengths) if element.tag == "filter" else None
+        if old is not None:   # a MeshLab 1.3.x–2016.12 name (nm_filters.legacy_filters)
+            steps += [] if old == "drop" else [old]
+            continue
         python = python_filter_name(gui) if element.tag == "filter" else None
         if python is None:
             unknown.append(gui or f"<{element.tag}>")
@@ -143,7 +148,8 @@ def load_mlx(path, *, lengths: str = "relative", seed: int = 0, name: str | None
         steps.append(Step(python, params))
     if unknown:
         raise UnknownFilterError(unknown[0], f"{path.name}: pymeshlab does not know the filter(s) "
-                                 + ", ".join(repr(u) for u in unknown) + "; nothing was run")
+                                 + ", ".join(repr(u) for u in unknown) + unknown_filter_hint(unknown[0])
+                                 + "; nothing was run")
     if not steps:
         raise NMFilterError("load_mlx", f"{path} holds no filter")
     return Pipeline.chain(steps, seed=seed, name=name if name is not None else path.stem)
