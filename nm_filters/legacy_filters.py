@@ -25,6 +25,7 @@ Examples
 
 from __future__ import annotations
 
+import keyword
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -48,7 +49,7 @@ class LegacyFilterWarning(NMFilterWarning, DeprecationWarning):
 class LegacyFilter:
     """One old filter: ``name`` (MeshLab's GUI name then), ``filter`` (today's pymeshlab filter,
     None when refused or dropped), ``group``, ``versions``, ``params`` (old name → (old type,
-    today's name)), ``enums``, ``when``, ``fixed``, ``same``, ``drop``, ``refuse``, ``note``."""
+    today's name)) and the columns of :mod:`nm_filters.legacy_table`."""
 
     name: str
     filter: str | None
@@ -58,6 +59,7 @@ class LegacyFilter:
     enums: dict = field(default_factory=dict)
     when: dict = field(default_factory=dict)
     fixed: dict = field(default_factory=dict)
+    absolute: tuple = ()
     same: bool = False
     drop: str = ""
     refuse: str = ""
@@ -138,16 +140,19 @@ def _value(entry: LegacyFilter, param: ET.Element, lengths: str, current: bool):
     if given not in _SAME_TYPES.get(kind, {kind}):
         raise ParameterError(entry.name, f"declared {given!r} in the script; MeshLab declared it Rich{kind}", match)
     value = param.get("value")
-    renamed = today != match.lower()
+    # pymeshlab's own rename of a Python keyword (lambda → lambda_) is no old convention
+    renamed = today != match.lower() and not (keyword.iskeyword(match.lower()) and today == match.lower() + "_")
     if kind == "Bool":
         if (value or "").strip().lower() not in _BOOLS:
             raise ParameterError(entry.name, f"cannot read RichBool value {value!r}: expected true or false", match)
         return match, today, _BOOLS[value.strip().lower()], renamed
-    number = _read_value(entry.name, ET.Element("Param", dict(param.attrib, type="Rich" + kind)), lengths)
+    number = _read_value(entry.name, ET.Element("Param", dict(param.attrib, type="Rich" + kind)),
+                         "absolute" if match in entry.absolute else lengths)
     if kind == "Enum" and match in entry.enums:
         converted = _enum(entry, match, param, number)
-        return match, today, converted, renamed or param.get(f"enum_val{number}", converted) != converted
-    return match, today, number, renamed
+        label = param.get(f"enum_val{number}")
+        return match, today, converted, renamed or label is None or label != converted
+    return match, today, number, renamed or match in entry.absolute
 
 
 def legacy_step(element: ET.Element, lengths: str):

@@ -16,6 +16,7 @@ A row is ``(old GUI name, today's pymeshlab filter or None, group, MeshLab versi
 * ``when``: old parameter → {old value: today's parameters it sets}; a value not listed has no
   counterpart today and is refused;
 * ``fixed``: today's parameters the old filter implied;
+* ``absolute``: ``RichAbsPerc`` parameters that are not lengths (kept absolute, not made relative);
 * ``same``: the name and parameters are today's (pymeshlab reads the script as it is);
 * ``drop``: the step does nothing in pymeshlab (it is dropped, with a warning saying why);
 * ``refuse``: no faithful successor; the text names the nearest one;
@@ -82,7 +83,8 @@ ROWS = [
     ("Remove T-Vertices by Edge Flip", "meshing_remove_t_vertices", "cleaning", "1.3.2–2016.12",
      {"params": "Threshold:Float Repeat:Bool", "fixed": {"method": "Edge Flip"}}),
     ("Remove vertices wrt quality", "meshing_remove_vertices_by_scalar", "cleaning", "1.3.0",
-     {"params": "MaxQualityThr:AbsPerc"}),
+     {"params": "MaxQualityThr:AbsPerc", "absolute": ("MaxQualityThr",),
+      "note": "the threshold is a quality value, not a length: kept absolute"}),
     ("Remove Vertices wrt Quality", "meshing_remove_vertices_by_scalar", "cleaning", "1.3.2–2016.12",
      {"same": True}),
     ("Snap Mismatched Borders", "meshing_snap_mismatched_borders", "cleaning", "1.3.2–2016.12", {"same": True}),
@@ -234,7 +236,7 @@ ROWS = [
     ("UnSharp Mask Normals", "apply_normal_unsharp_mask_per_vertex", "smoothing", "1.3.0–2016.12", {"same": True}),
     ("UnSharp Mask Quality", "apply_scalar_unsharp_mask_per_vertex", "smoothing", "1.3.0–2016.12", {"same": True}),
     ("UnSharp Mask Color", "apply_color_unsharp_mask_per_vertex", "smoothing", "1.3.0–2016.12", {"same": True}),
-    ("Smooth vertex quality", "apply_scalar_smoothing_per_vertex", "smoothing", "1.3.0", {}),
+    ("Smooth vertex quality", "apply_scalar_smoothing_per_vertex", "smoothing", "1.3.0", {"same": True}),
     ("Smooth Vertex Quality", "apply_scalar_smoothing_per_vertex", "smoothing", "1.3.2–2016.12", {"same": True}),
     ("Smooth Face Normals", "apply_normal_smoothing_per_face", "smoothing", "1.3.0–2016.12", {"same": True}),
     ("Fractal Displacement", "apply_coord_fractal_displacement", "smoothing", "1.3.0–2016.12", {"same": True}),
