@@ -3,7 +3,10 @@
 An ``.mlx`` file names filters and parameters as MeshLab's GUI does ("Remeshing:
 Isotropic Explicit Remeshing", ``TargetLen``) and freezes every length as an absolute
 value, storing the bounding-box diagonal of the mesh it was recorded on as the
-parameter's ``max``. Only pymeshlab filters can appear in it.
+parameter's ``max``. MeshLab writes only its own filters in it; :func:`load_mlx` also takes an
+nm filter by its name (``<filter name="apply_coord_noise_gaussian">``, for ``nm-meshlabserver``
+scripts; MeshLab cannot read those) and the filter names of MeshLab 1.2–2016.12
+(:mod:`nm_filters.legacy_filters`).
 
 * :func:`load_mlx` maps GUI names to pymeshlab's Python names (the GUI name lowercased,
   non-alphanumerics as ``_``, then pymeshlab's own rename table ``keys.txt``) and refuses
@@ -32,7 +35,7 @@ from .errors import NMFilterError, ParameterError, UnknownFilterError
 from .legacy_filters import legacy_step, unknown_filter_hint
 from .pipeline import Percent, Pipeline, Step, absolute, percent, pymeshlab_arguments
 from .pymeshlab_params import renames
-from .registry import list_filters, pymeshlab_filter_names
+from .registry import is_nm_filter, list_filters, pymeshlab_filter_names
 
 __all__ = ["load_mlx", "save_mlx", "python_filter_name"]
 
@@ -140,6 +143,8 @@ def load_mlx(path, *, lengths: str = "relative", seed: int = 0, name: str | None
             steps += [] if old == "drop" else [old]
             continue
         python = python_filter_name(gui) if element.tag == "filter" else None
+        if python is None and element.tag == "filter" and is_nm_filter(gui):
+            python = gui
         if python is None:
             unknown.append(gui or f"<{element.tag}>")
             continue
