@@ -1,9 +1,12 @@
-"""The code blocks of README.md and docs/quickstart.md run as written in an empty folder.
+"""The code blocks of README.md, docs/quickstart.md and docs/meshlabserver.md run as written in
+an empty folder.
 
 Each document runs in its own fresh temporary folder, its blocks in order: the ``python``
-blocks as one session (one namespace), each line of a ``bash`` block as a command. An
-``nm-filters ...`` command runs in this process through :func:`nm_filters.cli.main` (the
-console script calls the same function) and must exit with 0. Installation lines and the
+blocks as one session (one namespace), each line of a ``bash`` block as a command, and an
+``xml`` block whose first line is ``<!-- save as NAME -->`` is written to NAME. An
+``nm-filters ...`` (``nm-meshlabserver ...``) command runs in this process through
+:func:`nm_filters.cli.main` (:func:`nm_filters.meshlabserver.main`; the console scripts call the
+same functions) and must exit with 0. Installation lines and the
 commands other tests run already are not repeated here, each for the reason in
 :data:`NOT_RUN_HERE`.
 """
@@ -16,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from nm_filters import meshlabserver
 from nm_filters.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,7 +32,11 @@ NOT_RUN_HERE = {
 LEFT_BEHIND = {
     "README.md": ["noisy.ply"],
     "docs/quickstart.md": ["bunny_noisy.ply", "in.obj", "out.ply", "out.ply.json", "out.ply.npz"],
+    "docs/meshlabserver.md": ["bunny.obj", "bunny_clean.ply", "bunny_noisy.ply", "clean.mlx",
+                              "clean_and_noise.mlx", "cleaned", "log.txt"],
 }
+COMMANDS = {"nm-filters": main, "nm-meshlabserver": meshlabserver.main}
+_SAVE_AS = re.compile(r"^<!-- save as (\S+) -->\n")
 _BLOCK = re.compile(r"^```(\w+)\n(.*?)^```", re.S | re.M)
 
 
@@ -72,9 +80,20 @@ def test_document_runs_verbatim_in_an_empty_folder(document, tmp_path, monkeypat
             for words in shell_commands(code):
                 if _reason_not_run(words):
                     continue
-                assert words[0] == "nm-filters", f"{document}: no way to run {words} here"
-                assert main(words[1:]) == 0, f"{document}: {shlex.join(words)} failed"
+                assert words[0] in COMMANDS, f"{document}: no way to run {words} here"
+                assert COMMANDS[words[0]](words[1:]) == 0, f"{document}: {shlex.join(words)} failed"
                 ran += 1
+        elif lang == "xml" and _SAVE_AS.match(code):
+            (tmp_path / _SAVE_AS.match(code).group(1)).write_text(code[_SAVE_AS.match(code).end():],
+                                                                  encoding="utf-8")
     capsys.readouterr()
     assert ran and sorted(p.name for p in tmp_path.iterdir()) == LEFT_BEHIND[document]
 
+
+
+def test_old_filter_table_of_meshlabserver_page_is_up_to_date():
+    import subprocess
+    import sys
+    result = subprocess.run([sys.executable, str(ROOT / "docs" / "generate_legacy.py"), "--check"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
