@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from generate_filters import write_or_check   # the script's own folder is on sys.path
 from nm_filters.legacy_filters import legacy_filters
 
 TARGET = Path(__file__).with_name("meshlabserver.md")
@@ -70,16 +71,7 @@ def updated(text: str) -> str:
 
 
 def main(argv: list[str]) -> int:
-    text = TARGET.read_text(encoding="utf-8")
-    fresh = updated(text)
-    if "--check" in argv:
-        if fresh != text:
-            print(f"{TARGET} is stale: run python docs/generate_legacy.py", file=sys.stderr)
-            return 1
-        return 0
-    TARGET.write_text(fresh, encoding="utf-8")
-    print(f"wrote {TARGET}")
-    return 0
+    return write_or_check(TARGET, updated(TARGET.read_text(encoding="utf-8")), argv)
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Filters of MeshLab 1.3.x–2016.12 (meshlabserver's era) in ``.mlx`` scripts, run as today's
+"""Filters of MeshLab 1.2–2016.12 (meshlabserver's era) in ``.mlx`` scripts, run as today's
 pymeshlab filters.
 
 :func:`legacy_step` turns one old ``<filter>`` element into a :class:`~nm_filters.pipeline.Step`
@@ -14,10 +14,11 @@ Examples
 --------
 >>> import warnings
 >>> import xml.etree.ElementTree as ET
+>>> from nm_filters.mlx import _read_value, python_filter_name
 >>> element = ET.fromstring('<filter name="Remove Duplicated Vertex"/>')
 >>> with warnings.catch_warnings(record=True) as seen:
 ...     warnings.simplefilter("always")
-...     legacy_step(element, "relative").filter
+...     legacy_step(element, "relative", read_value=_read_value, todays_name=python_filter_name).filter
 'meshing_remove_duplicate_vertices'
 >>> str(seen[0].message)
 "Remove Duplicated Vertex: a MeshLab 1.2–1.3.3 filter name; runs as pymeshlab's 'meshing_remove_duplicate_vertices'"
@@ -42,7 +43,7 @@ _BOOLS = {"true": True, "false": False, "1": True, "0": False}
 
 
 class LegacyFilterWarning(NMFilterWarning, DeprecationWarning):
-    """An ``.mlx`` script names a filter as MeshLab 1.3.x–2016.12 did; the message names today's."""
+    """An ``.mlx`` script names a filter as MeshLab 1.2–2016.12 did; the message names today's."""
 
 
 @dataclass(frozen=True)
@@ -122,15 +123,14 @@ def _enum(entry: LegacyFilter, name: str, param: ET.Element, index: int):
     return pairs[index][1]
 
 
-def _value(entry: LegacyFilter, param: ET.Element, lengths: str, current: bool):
+def _value(entry: LegacyFilter, param: ET.Element, lengths: str, current: bool, read_value):
     """(old name, today's name, value, converted) of one ``<Param>`` of an old filter."""
-    from .mlx import _read_value
     from .pymeshlab_params import declared_parameters
     name = param.get("name", "")
     match = next((k for k in entry.params if k.lower() == name.lower()), None)
     if match is None:
         if current and name.lower() in declared_parameters(entry.filter):  # today's own parameter
-            return name, name.lower(), _read_value(entry.filter, param, lengths), False
+            return name, name.lower(), read_value(entry.filter, param, lengths), False
         close = suggest(name, entry.params)
         raise ParameterError(entry.name, "not a parameter of this MeshLab filter; " + (
             "did you mean " + " or ".join(repr(c) for c in close) + "?" if close else
@@ -146,7 +146,7 @@ def _value(entry: LegacyFilter, param: ET.Element, lengths: str, current: bool):
         if (value or "").strip().lower() not in _BOOLS:
             raise ParameterError(entry.name, f"cannot read RichBool value {value!r}: expected true or false", match)
         return match, today, _BOOLS[value.strip().lower()], renamed
-    number = _read_value(entry.name, ET.Element("Param", dict(param.attrib, type="Rich" + kind)),
+    number = read_value(entry.name, ET.Element("Param", dict(param.attrib, type="Rich" + kind)),
                          "absolute" if match in entry.absolute else lengths)
     if kind == "Enum" and match in entry.enums:
         converted = _enum(entry, match, param, number)
@@ -155,7 +155,7 @@ def _value(entry: LegacyFilter, param: ET.Element, lengths: str, current: bool):
     return match, today, number, renamed or match in entry.absolute
 
 
-def legacy_step(element: ET.Element, lengths: str):
+def legacy_step(element: ET.Element, lengths: str, *, read_value, todays_name):
     """Today's :class:`~nm_filters.pipeline.Step` for an old ``<filter>`` element, or None when
     the name is not an old one (or reads as it is today).
 
@@ -165,6 +165,12 @@ def legacy_step(element: ET.Element, lengths: str):
         A ``<filter name=... >`` element with its ``<Param>`` children.
     lengths : {'relative', 'absolute'}
         How ``RichAbsPerc`` lengths come back (see :func:`nm_filters.mlx.load_mlx`).
+    read_value : callable
+        ``read_value(filter_name, param_element, lengths)``, the ``.mlx`` reader's value of a
+        ``<Param>`` (:mod:`nm_filters.mlx` passes its own, which imports this module).
+    todays_name : callable
+        The pymeshlab filter a GUI name reads as today, or None
+        (:func:`nm_filters.mlx.python_filter_name`).
 
     Returns
     -------
@@ -178,7 +184,6 @@ def legacy_step(element: ET.Element, lengths: str):
         For a parameter the old filter did not take, a value of the wrong type, or a value
         without a counterpart today.
     """
-    from .mlx import python_filter_name
     from .pipeline import Step
     entry = legacy_filters().get(element.get("name", ""))
     if entry is None or entry.same:
@@ -189,12 +194,12 @@ def legacy_step(element: ET.Element, lengths: str):
     if entry.drop:
         warn(entry.name, f"a MeshLab {entry.versions} filter; dropped: {entry.drop}", category=LegacyFilterWarning)
         return "drop"
-    current = python_filter_name(entry.name) == entry.filter   # today's name too (a today's script?)
+    current = todays_name(entry.name) == entry.filter   # today's name too (a today's script?)
     params, converted = dict(entry.fixed), bool(entry.fixed) or not current
     for param in element:
         if param.tag != "Param":
             continue
-        old, today, value, changed = _value(entry, param, lengths, current)
+        old, today, value, changed = _value(entry, param, lengths, current, read_value)
         converted |= changed or old in entry.when
         if old in entry.when:
             if value not in entry.when[old]:

@@ -138,7 +138,8 @@ def load_mlx(path, *, lengths: str = "relative", seed: int = 0, name: str | None
     steps, unknown = [], []
     for element in root:
         gui = element.get("name", "")
-        old = legacy_step(element, lengths) if element.tag == "filter" else None
+        old = (legacy_step(element, lengths, read_value=_read_value, todays_name=python_filter_name)
+               if element.tag == "filter" else None)
         if old is not None:   # a MeshLab 1.3.x–2016.12 name (nm_filters.legacy_filters)
             steps += [] if old == "drop" else [old]
             continue

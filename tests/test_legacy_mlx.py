@@ -31,7 +31,8 @@ def old_filter(name: str, **values) -> str:
     params = TABLE[name].params if name in TABLE else {}
     lines = [f' <filter name="{name}">']
     for param, value in values.items():
-        kind = params[param][0] if param in params else "Float"
+        kind = params[param][0] if param in params else {bool: "Bool", int: "Int", str: "String"}.get(
+            type(value), "AbsPerc" if isinstance(value, tuple) and len(value) == 2 else "Float")
         if kind == "Bool":
             attrs = f'value="{str(value).lower()}"'
         elif kind == "Point3f":
@@ -605,3 +606,39 @@ def test_todays_script_under_a_shared_name_reads_as_before(tmp_path):
         steps = load_mlx(tmp_path / "today.mlx").variants[""]
     assert steps[-1].filter == "compute_matrix_from_rotation" and steps[-1].params["rotaxis"] == "Z axis"
     assert ET.parse(tmp_path / "today.mlx").getroot()[-1].get("name") == "Transform: Rotate"
+
+
+def test_nm_filters_run_on_the_issues_old_script_records_todays_names(tmp_path, capsys):
+    """The issue's case: ``nm-filters run SCRIPT.mlx --input bunny.obj --output OUT``."""
+    import json
+
+    from nm_filters.cli import main
+    path = script(tmp_path, old_filter("Remove Duplicated Vertex"), old_filter("Remove Unreferenced Vertex"),
+                  old_filter("Quadric Edge Collapse Decimation", TargetPerc=0.5, QualityThr=0.3,
+                             PreserveBoundary=False, Selected=False),
+                  old_filter("Transform: Scale", axisX=2, axisY=2, axisZ=2, uniformFlag=True, ToAll=False),
+                  old_filter("Remove Faces from Non Manifold Edges"), old_filter("Re-Orient all faces coherentely"),
+                  old_filter("Butterfly Subdivision Surfaces", Threshold=(0, 1), Selected=False),
+                  old_filter("Laplacian Smooth", stepSmoothNum=1), old_filter("Close Holes"))
+    assert main(["run", str(path), "--input", str(SAMPLE_MESHES / "bunny.obj"), "--output", str(tmp_path / "out")]) == 0
+    warned = [line for line in capsys.readouterr().err.splitlines() if "a MeshLab" in line]
+    assert len(warned) == 7 and all(line.startswith("nm-filters: warning: ") for line in warned)
+    sidecar = json.loads((tmp_path / "out" / "bunny.ply.json").read_text())
+    today = ["meshing_remove_duplicate_vertices", "meshing_remove_unreferenced_vertices",
+             "meshing_decimation_quadric_edge_collapse", "compute_matrix_from_scaling_or_normalization",
+             "meshing_repair_non_manifold_edges", "meshing_re_orient_faces_coherently",
+             "meshing_surface_subdivision_butterfly", "apply_coord_laplacian_smoothing", "meshing_close_holes"]
+    assert [s["filter"] for s in sidecar["pipeline"]["steps"]] == today
+    assert [s["filter"] for s in sidecar["chain"]] == today
+    assert sidecar["chain"][2]["resolved"]["targetperc"] == 0.5
+    assert sidecar["chain"][4]["resolved"]["method"] in ("Remove Faces", 0)
+    assert sidecar["chain"][6]["resolved"]["iterations"] == 1
+    assert sidecar["faces"] == 4 * 28086   # halved (56172 → 28086), then one butterfly pass
+
+
+@pytest.mark.parametrize("name", sorted(n for n, e in TABLE.items() if e.same))
+def test_a_name_read_as_today_loads_without_warning(name, tmp_path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", LegacyFilterWarning)
+        steps = load_mlx(script(tmp_path, old_filter(name))).variants[""]
+    assert [s.filter for s in steps] == [TABLE[name].filter]
