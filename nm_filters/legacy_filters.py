@@ -18,7 +18,7 @@ Examples
 >>> element = ET.fromstring('<filter name="Remove Duplicated Vertex"/>')
 >>> with warnings.catch_warnings(record=True) as seen:
 ...     warnings.simplefilter("always")
-...     legacy_step(element, "relative", read_value=_read_value, todays_name=python_filter_name).filter
+...     legacy_step(element, "relative", read_value=_read_value, todays_name=python_filter_name)[0].filter
 'meshing_remove_duplicate_vertices'
 >>> str(seen[0].message)
 "Remove Duplicated Vertex: a MeshLab 1.2–1.3.3 filter name; runs as pymeshlab's 'meshing_remove_duplicate_vertices'"
@@ -156,8 +156,8 @@ def _value(entry: LegacyFilter, param: ET.Element, lengths: str, current: bool, 
 
 
 def legacy_step(element: ET.Element, lengths: str, *, read_value, todays_name):
-    """Today's :class:`~nm_filters.pipeline.Step` for an old ``<filter>`` element, or None when
-    the name is not an old one (or reads as it is today).
+    """Today's steps for an old ``<filter>`` element, or None when the name is not an old one
+    (or reads as it is today).
 
     Parameters
     ----------
@@ -174,7 +174,9 @@ def legacy_step(element: ET.Element, lengths: str, *, read_value, todays_name):
 
     Returns
     -------
-    Step, ``"drop"`` (the step does nothing in pymeshlab; a warning said so) or None.
+    list of Step or None
+        One :class:`~nm_filters.pipeline.Step`, or none for an old filter that does nothing in
+        pymeshlab (a warning says so).
 
     Raises
     ------
@@ -193,7 +195,7 @@ def legacy_step(element: ET.Element, lengths: str, *, read_value, todays_name):
                                  f"{entry.refuse}; nothing was run")
     if entry.drop:
         warn(entry.name, f"a MeshLab {entry.versions} filter; dropped: {entry.drop}", category=LegacyFilterWarning)
-        return "drop"
+        return []
     current = todays_name(entry.name) == entry.filter   # today's name too (a today's script?)
     params, converted = dict(entry.fixed), bool(entry.fixed) or not current
     for param in element:
@@ -212,5 +214,5 @@ def legacy_step(element: ET.Element, lengths: str, *, read_value, todays_name):
         message = (f"a MeshLab {entry.versions} filter" + ("" if current else " name")
                    + f"; runs as pymeshlab's {entry.filter!r}" + (f" ({entry.note})" if entry.note else ""))
         warn(entry.name, message, category=LegacyFilterWarning)
-    return Step(entry.filter, params)
+    return [Step(entry.filter, params)]
 

@@ -116,7 +116,9 @@ def load_mlx(path, *, lengths: str = "relative", seed: int = 0, name: str | None
     Raises
     ------
     UnknownFilterError
-        If any filter of the file is unknown to pymeshlab (nothing is returned, nothing runs).
+        If any filter of the file is neither a pymeshlab filter (by today's or an old MeshLab
+        name) nor an nm filter, or is an old filter without a faithful successor (nothing is
+        returned, nothing runs).
 
     Examples
     --------
@@ -140,8 +142,8 @@ def load_mlx(path, *, lengths: str = "relative", seed: int = 0, name: str | None
         gui = element.get("name", "")
         old = (legacy_step(element, lengths, read_value=_read_value, todays_name=python_filter_name)
                if element.tag == "filter" else None)
-        if old is not None:   # a MeshLab 1.3.x–2016.12 name (nm_filters.legacy_filters)
-            steps += [] if old == "drop" else [old]
+        if old is not None:   # a MeshLab 1.2–2016.12 name (nm_filters.legacy_filters)
+            steps += old
             continue
         python = python_filter_name(gui) if element.tag == "filter" else None
         if python is None and element.tag == "filter" and is_nm_filter(gui):
