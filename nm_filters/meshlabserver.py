@@ -11,12 +11,14 @@ Flags, as meshlabserver 2016.12 read them (and 1.3.x's ``-om``):
 * ``-o FILE... [-m|-om ATTR...]`` saves layer k to the k-th output name (counting every ``-o``
   name in order), with only the attributes named (``vc vf vq vn vt fc ff fq fn wc wn wt``);
   without a mask only coordinates and faces are saved;
-* ``-s FILE`` applies a script to the current mesh (several ``-s`` run in order);
+* ``-s FILE`` applies a script to the current mesh (several ``-s`` run in order); the lengths of
+  an ``.mlx`` script (``RichAbsPerc``) are the absolute values it holds, as meshlabserver took
+  them (``nm-filters run`` makes them relative to each mesh);
 * ``-l FILE`` appends the log to FILE instead of standard output.
 
 Every script is read and checked before any mesh is loaded, so nothing runs when one is
 wrong. Random steps get the seeds ``nm-filters run`` would give the same input (derived from
-its SHA-256), so both commands write the same mesh.
+its SHA-256), so both commands write the same mesh when the script holds no length.
 
 Examples
 --------
@@ -156,6 +158,7 @@ def _run(argv: list[str]) -> int:
     import pymeshlab
 
     from .loading import load
+    from .mlx import load_mlx
     from .outputs import check_output_suffix, file_sha256
     from .pipeline_files import load_pipeline
 
@@ -171,7 +174,9 @@ def _run(argv: list[str]) -> int:
 
         pipelines = []
         for script in args["scripts"]:   # every script read and checked before anything runs
-            pipelines.append((script, load_pipeline(script)))
+            # meshlabserver applied an .mlx file's lengths as the absolute values it holds
+            pipelines.append((script, load_mlx(script, lengths="absolute") if Path(script).suffix.lower() == ".mlx"
+                              else load_pipeline(script)))
             flush_warnings()
             pipelines[-1][1].validate()
         for output, _ in args["outputs"]:

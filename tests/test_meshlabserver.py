@@ -179,3 +179,18 @@ def test_the_batch_loop_of_the_docs_runs_verbatim_in_bash(tmp_path):
         out, scan = stats(tmp_path / "clean" / f"{name}.ply"), stats(tmp_path / "scans" / f"{name}.ply")
         assert out[1] == min(14000, scan[1]) and np.isclose(out[2], 2 * scan[2], rtol=0.02)   # halved, doubled
         assert " nx" in ply_header(tmp_path / "clean" / f"{name}.ply")
+
+
+def test_mlx_lengths_are_the_absolute_values_the_script_holds_as_meshlabserver_took_them(tmp_path):
+    import pymeshlab
+    script = tmp_path / "cells.mlx"   # recorded on a mesh of diagonal 4: 0.02 would be 0.5 % of it
+    script.write_text('<FilterScript><filter name="Clustering decimation">'
+                      '<Param type="RichAbsPerc" name="Threshold" value="0.02" min="0" max="4"/>'
+                      '<Param type="RichBool" name="Selected" value="false"/></filter></FilterScript>')
+    assert main(["-i", str(BUNNY), "-o", str(tmp_path / "o.ply"), "-s", str(script)]) == 0
+    faces = {}
+    for name, value in (("absolute", pymeshlab.PureValue(0.02)), ("relative", pymeshlab.PercentageValue(0.5))):
+        ms = load(BUNNY)
+        ms.meshing_decimation_clustering(threshold=value)
+        faces[name] = ms.current_mesh().face_number()
+    assert stats(tmp_path / "o.ply")[1] == faces["absolute"] != faces["relative"]
