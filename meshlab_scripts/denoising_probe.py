@@ -15,18 +15,14 @@ to ``DIR/probe.md``, every measurement to ``DIR/probe.csv`` and the settings and
 
 from __future__ import annotations
 
-import argparse
 import sys
 
-from nm_filters.commands.probe import add_arguments, run
-from nm_filters.errors import run_guarded
+from nm_filters import cli
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Parse ``argv`` and run the probe; returns the exit status."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    add_arguments(parser)
-    return run_guarded("denoising_probe", run, parser.parse_args(argv))
+    """Run ``nm-filters probe`` with ``argv`` (default: the script's arguments); returns the exit status."""
+    return cli.main(["probe", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

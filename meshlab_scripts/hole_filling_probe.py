@@ -31,7 +31,7 @@ import numpy as np
 
 import nm_filters
 from nm_filters import metrics, records
-from nm_filters.commands.probe import parse_call
+from nm_filters.evaluation.probe import parse_call
 from nm_filters.errors import NMFilterError
 from nm_filters.kernels.geometry import mean_edge_length
 from nm_filters.randomness import child_seed

@@ -13,18 +13,14 @@ Same as ``nm-filters compare-noise``.
 
 from __future__ import annotations
 
-import argparse
 import sys
 
-from nm_filters.commands.compare_noise import add_arguments, run
-from nm_filters.errors import run_guarded
+from nm_filters import cli
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Parse ``argv`` and run the verification; returns the exit status."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    add_arguments(parser)
-    return run_guarded("noise_verification", run, parser.parse_args(argv))
+    """Run ``nm-filters compare-noise`` with ``argv`` (default: the script's arguments); returns the exit status."""
+    return cli.main(["compare-noise", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

@@ -123,7 +123,7 @@ def parse_method(text: str) -> dict:
     >>> parse_method("none")
     {'label': 'none'}
     """
-    from .commands.probe import command_method, parse_call
+    from .evaluation.probe import command_method, parse_call
     text = text.strip()
     if text == NONE:
         return {"label": NONE}
@@ -244,7 +244,7 @@ def _apply_method(ms, method: dict, key: str, defaults: dict) -> None:
     if "filter" in method:
         Pipeline.chain([Step(method["filter"], method["params"])]).apply(ms, key=key, defaults=defaults)
     elif "command" in method:
-        from .commands.probe import Method
+        from .evaluation.probe import Method
         with tempfile.TemporaryDirectory(prefix="nm_bench_") as tmp:
             Method(method["label"], command=method["command"]).apply(ms, Path(tmp))
 
@@ -503,7 +503,7 @@ def run(inputs, output, *, families, severities=(1, 2, 3, 4, 5), denoisers=(), b
     ...           baseline="none", show_progress=False)  # doctest: +SKIP
     """
     start = time.perf_counter()
-    from .commands.probe import command_method
+    from .evaluation.probe import command_method
     methods = [parse_method(NONE)] + [parse_method(t) for t in denoisers if t.strip() != NONE]
     methods += [{"label": m.label, "command": m.command} for m in map(command_method, commands)]
     families, severities = _check(families, severities, methods, baseline, seed)

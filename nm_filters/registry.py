@@ -14,6 +14,7 @@ import copy
 import functools
 import importlib
 import inspect
+import json
 import math
 import numbers
 import pkgutil
@@ -34,6 +35,7 @@ __all__ = [
     "Param", "Float", "Int", "Bool", "Choice", "Subset", "Seed", "Point",
     "FilterSpec", "register", "list_filters", "specs", "is_nm_filter", "filter_info", "get_spec",
     "apply_filter", "install", "suggest", "pymeshlab_filter_names",
+    "parse_param", "parse_params",
 ]
 
 #: the package whose modules declare the filters (found by name, imported when first needed)
@@ -202,6 +204,46 @@ def Seed():
     """The ``seed`` parameter every random filter has: an int >= 0, or None for fresh entropy."""
     return Int("seed", None, "Random seed; None draws fresh entropy (the seed used is recorded).",
                low=0, high=2**63 - 1, allow_none=True)
+
+
+def parse_param(text: str) -> tuple[str, object]:
+    """Split ``key=value``; the value is JSON if it parses (numbers, true, lists), else text.
+
+    Examples
+    --------
+    >>> parse_param("sigma=0.3"), parse_param("direction=random"), parse_param("classes=[\\"edge\\"]")
+    (('sigma', 0.3), ('direction', 'random'), ('classes', ['edge']))
+    """
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise ValueError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        return key.strip(), json.loads(value)
+    except json.JSONDecodeError:
+        return key.strip(), value
+
+
+def parse_params(texts) -> dict:
+    """``key=value`` texts as a dict (see :func:`parse_param`); a key given twice is refused
+    (ValueError naming it) rather than silently keeping one of the values.
+
+    Examples
+    --------
+    >>> parse_params(["sigma=0.3", "seed=1"])
+    {'sigma': 0.3, 'seed': 1}
+    >>> parse_params(["sigma=0.3", "sigma=0.4"])
+    Traceback (most recent call last):
+    ...
+    ValueError: sigma is given twice (0.3 and 0.4); give each parameter once
+    """
+    params = {}
+    for text in texts:
+        key, value = parse_param(text)
+        if key in params:
+            raise ValueError(f"{key} is given twice ({params[key]!r} and {value!r}); give each "
+                             "parameter once")
+        params[key] = value
+    return params
 
 
 @dataclass

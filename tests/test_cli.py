@@ -149,7 +149,7 @@ def test_python_dash_m_runs_the_cli():
 @pytest.mark.parametrize("text,expected", [("sigma=0.3", ("sigma", 0.3)), ("classes=edge,corner", ("classes", "edge,corner")),
                                            ("center=null", ("center", None)), ("selected_only=true", ("selected_only", True))])
 def test_parse_param(text, expected):
-    from nm_filters.commands.filters import parse_param
+    from nm_filters.registry import parse_param
     assert parse_param(text) == expected
 
 

@@ -256,7 +256,7 @@ def test_probe_measures_premade_noisy_files_against_their_clean_mesh(tmp_path):
 def test_probe_reports_a_failing_external_denoiser_and_goes_on(tmp_path):
     ms = sphere(2)
     ms.save_current_mesh(str(tmp_path / "ball.ply"))
-    from nm_filters.commands.probe import Method, command_method, probe
+    from nm_filters.evaluation.probe import Method, command_method, probe
     rows = probe([tmp_path / "ball.ply"], noises=["apply_coord_noise_gaussian:sigma=0.2"],
                  methods=[command_method("false {input} {output}"),
                           Method("apply_coord_taubin_smoothing", "apply_coord_taubin_smoothing")])

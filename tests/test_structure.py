@@ -140,3 +140,26 @@ def test_the_developer_guides_example_filter_runs_as_written():
         "else:\n    raise AssertionError('crossed bounds accepted')\n"
         "assert 'high : float, default 0.3' in nm_filters.apply_coord_noise_band.__doc__\n")
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+
+
+ROOT = PACKAGE.parent
+#: the scripts beside the package: they use the library as any user would
+SCRIPTS = {f"{folder}/{p.name}": p for folder in ("meshlab_scripts", "benchmarks", "docs")
+           for p in sorted((ROOT / folder).glob("*.py"))}
+
+
+def _imports_of_script(path: Path) -> set[str]:
+    return {m for m in imported_modules("__script__", path) if m.startswith("nm_filters")}
+
+
+def test_only_the_command_line_imports_the_command_modules():
+    """The library (and the scripts beside it) never imports ``nm_filters.commands``: a command
+    module reads its arguments and calls the library, not the other way round."""
+    def commands(imports):
+        return sorted(m for m in imports if m == "nm_filters.commands" or m.startswith("nm_filters.commands."))
+
+    offenders = {name: commands(IMPORTS[name]) for name in MODULES
+                 if name != "nm_filters.cli" and not name.startswith("nm_filters.commands")}
+    offenders.update({name: commands(_imports_of_script(path)) for name, path in SCRIPTS.items()})
+    assert {name: found for name, found in offenders.items() if found} == {}
+    assert SCRIPTS and "nm_filters.commands" in IMPORTS["nm_filters.cli"]

@@ -19,7 +19,7 @@ PNG_NAME = "noise_comparison.png"
 
 
 def add_arguments(parser) -> None:
-    """The arguments shared by this subcommand and ``meshlab_scripts/noise_verification.py``."""
+    """The arguments of ``nm-filters compare-noise`` (also ``meshlab_scripts/noise_verification.py``)."""
     parser.add_argument("meshes", nargs="+", type=Path, metavar="CLEAN NOISY",
                         help="pairs of mesh files: clean, then noisy (any format pymeshlab reads)")
     parser.add_argument("--output", type=Path, default=Path("."), metavar="DIR",

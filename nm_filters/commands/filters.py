@@ -10,8 +10,9 @@ from ..errors import NMFilterError, ParameterError, suggest
 from ..loading import load
 from ..outputs import check_paths, file_sha256, further_outputs, save_result
 from ..progress import Steps, is_big_input
+from ..registry import parse_params
 
-__all__ = ["register", "parse_param", "parse_params"]
+__all__ = ["register"]
 
 
 def register(subparsers) -> None:
@@ -40,46 +41,6 @@ def register(subparsers) -> None:
     p.add_argument("--compress", action="store_true",
                    help="deflate OUTPUT.npz: about 40 %% smaller, about ten times slower to write")
     p.set_defaults(func=_apply)
-
-
-def parse_param(text: str) -> tuple[str, object]:
-    """Split ``key=value``; the value is JSON if it parses (numbers, true, lists), else text.
-
-    Examples
-    --------
-    >>> parse_param("sigma=0.3"), parse_param("direction=random"), parse_param("classes=[\\"edge\\"]")
-    (('sigma', 0.3), ('direction', 'random'), ('classes', ['edge']))
-    """
-    key, sep, value = text.partition("=")
-    if not sep or not key.strip():
-        raise ValueError(f"expected KEY=VALUE, got {text!r}")
-    try:
-        return key.strip(), json.loads(value)
-    except json.JSONDecodeError:
-        return key.strip(), value
-
-
-def parse_params(texts) -> dict:
-    """``key=value`` texts as a dict (see :func:`parse_param`); a key given twice is refused
-    (ValueError naming it) rather than silently keeping one of the values.
-
-    Examples
-    --------
-    >>> parse_params(["sigma=0.3", "seed=1"])
-    {'sigma': 0.3, 'seed': 1}
-    >>> parse_params(["sigma=0.3", "sigma=0.4"])
-    Traceback (most recent call last):
-    ...
-    ValueError: sigma is given twice (0.3 and 0.4); give each parameter once
-    """
-    params = {}
-    for text in texts:
-        key, value = parse_param(text)
-        if key in params:
-            raise ValueError(f"{key} is given twice ({params[key]!r} and {value!r}); give each "
-                             "parameter once")
-        params[key] = value
-    return params
 
 
 def _list(args) -> int:
