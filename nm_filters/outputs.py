@@ -30,6 +30,7 @@ from ._version import __version__
 from .background import in_background
 from .errors import NMFilterError
 from .records import ground_truth, history
+from .registry import GENERATED_MESHES
 
 __all__ = ["versions", "file_sha256", "save_result", "further_outputs", "check_paths", "check_output_suffix", "write_npz",
            "write_json", "sidecar_path", "ground_truth_path", "temporary_of"]
@@ -338,8 +339,9 @@ def save_result(ms, output, *, extra: dict | None = None, overwrite: bool = Fals
 
 
 def further_outputs(ms, output) -> list[tuple[int, Path]]:
-    """The other meshes that the last generating step of the current mesh added (e.g. one
-    range mesh per view of ``generate_virtual_scan``), each with its own output path
+    """The other meshes that the last generating step of the current mesh added (a
+    ``generator`` filter's further outputs, :data:`nm_filters.registry.GENERATED_MESHES`: e.g.
+    one range mesh per view of ``generate_virtual_scan``), each with its own output path
     ``<output stem>-<mesh label>.<fmt>`` beside ``output``.
 
     Returns
@@ -357,7 +359,7 @@ def further_outputs(ms, output) -> list[tuple[int, Path]]:
     output = Path(output)
     current = ms.current_mesh_id()
     for entry in reversed(history(ms)):
-        ids = entry["info"].get("generated_meshes")
+        ids = entry["info"].get(GENERATED_MESHES)
         if ids:
             return [(i, output.with_name(f"{output.stem}-{ms.mesh(i).label()}{output.suffix}"))
                     for i in ids if i != current and ms.mesh_id_exists(i)]

@@ -29,19 +29,38 @@ import pymeshlab
 from . import meshset, pymeshlab_params, records
 from .errors import MeshError, NMFilterError, ParameterError, UnknownFilterError, short_repr, suggest
 from .randomness import resolve_seed
-from .severity_levels import LEVELS
 
 __all__ = [
     "Param", "Float", "Int", "Bool", "Choice", "Subset", "Seed", "Point",
     "FilterSpec", "register", "list_filters", "specs", "is_nm_filter", "filter_info", "get_spec",
     "apply_filter", "install", "suggest", "pymeshlab_filter_names",
-    "parse_param", "parse_params",
+    "parse_param", "parse_params", "ROLES", "NOISE_ROLES", "Levels", "GENERATED_MESHES",
 ]
 
 #: the package whose modules declare the filters (found by name, imported when first needed)
 FILTER_PACKAGE = "nm_filters.filters"
 
 _MISSING = object()
+
+#: What a filter does, declared where it is registered (``register(..., role=...)``):
+ROLES = {
+    "noise": "moves vertices the way scanning errs (severity levels required)",
+    "removal": "removes vertices or faces, so the mesh no longer matches the clean one element "
+               "by element (severity levels required)",
+    "selection": "only selects vertices or faces",
+    "classification": "only writes a per-element class (quality, attributes)",
+    "generator": "adds new meshes to the MeshSet and leaves the current one as it is; lists them "
+                 "under :data:`GENERATED_MESHES`",
+    "denoiser": "moves vertices to undo noise",
+}
+#: The roles that corrupt a mesh: their filters have five severity levels.
+NOISE_ROLES = ("noise", "removal")
+#: The further outputs of a filter. A ``generator`` adds meshes to the MeshSet (pymeshlab's
+#: ``generate_*`` convention) and returns their ids, in order, under this key of the facts it
+#: returns (the last is current afterwards). Each of them gets the history record, whose
+#: ``info`` keeps the list; :func:`nm_filters.outputs.further_outputs` saves the others
+#: beside the current one.
+GENERATED_MESHES = "generated_meshes"
 
 
 @dataclass(frozen=True)
@@ -246,6 +265,20 @@ def parse_params(texts) -> dict:
     return params
 
 
+def Levels(**columns) -> dict[int, dict]:
+    """The five severity levels of a filter, ``{1: params, ..., 5: params}`` (see
+    :mod:`nm_filters.severity`): a list of five values for each parameter that changes with the
+    level, one value (any other type, tuples included) for each that does not.
+
+    Examples
+    --------
+    >>> Levels(mean=0.0, sigma=[0.05, 0.1, 0.2, 0.3, 0.5])[2]
+    {'mean': 0.0, 'sigma': 0.1}
+    """
+    return {k + 1: {p: (v[k] if isinstance(v, list) else v) for p, v in columns.items()}
+            for k in range(5)}
+
+
 @dataclass
 class FilterSpec:
     """Everything the registry knows about one filter."""
@@ -257,6 +290,8 @@ class FilterSpec:
     doc: str
     requires_faces: bool = False
     checks: tuple = ()
+    role: str = ""
+    levels: dict | None = None
     function: Callable | None = field(default=None, repr=False)
 
     @property
@@ -265,8 +300,8 @@ class FilterSpec:
 
     @property
     def severity(self) -> dict | None:
-        """``{level: {param: value}}`` for levels 1..5 (:mod:`nm_filters.severity_levels`), or None."""
-        return LEVELS.get(self.name)
+        """``{level: {param: value}}`` for levels 1..5 (declared with the filter), or None."""
+        return self.levels
 
     @property
     def summary(self) -> str:
@@ -343,7 +378,8 @@ def with_parameters_section(doc: str, params: Iterable[Param]) -> str:
     return doc[:match.start()] + section + "\n" + doc[match.start():]
 
 
-def register(name: str, *, category: str, params: Iterable[Param], requires_faces: bool = False,
+def register(name: str, *, category: str, role: str, params: Iterable[Param],
+             levels: dict[int, dict] | None = None, requires_faces: bool = False,
              checks: Iterable[Callable[[dict], tuple | None]] = ()):
     """Register ``impl`` as the filter ``name`` and return its public function.
 
@@ -352,10 +388,17 @@ def register(name: str, *, category: str, params: Iterable[Param], requires_face
     name : str
         pymeshlab-style name (``verb_object_qualifier``).
     category : str
-        ``node``, ``topology``, ``patch``, ``denoise``, ``sensor``, ...
+        ``node``, ``topology``, ``patch``, ``denoise``, ``sensor``, ...: the module
+        ``nm_filters/filters/<category>.py`` that declares it.
+    role : str
+        What the filter does, one of :data:`ROLES`: ``noise``, ``removal``, ``selection``,
+        ``classification``, ``generator`` or ``denoiser``.
     params : iterable of Param
         The keyword-only parameters, in display order. Include :func:`Seed` for random filters;
         the implementation then receives ``rng`` (a ``numpy.random.Generator``) instead of ``seed``.
+    levels : dict, optional
+        The five severity levels (:func:`Levels`); required for the :data:`NOISE_ROLES`,
+        refused for the others. Each level must be a valid parameter set.
     requires_faces : bool
         Refuse point clouds and meshes without faces before anything is touched.
     checks : iterable of callables
@@ -365,24 +408,34 @@ def register(name: str, *, category: str, params: Iterable[Param], requires_face
     -------
     callable
         The public filter ``fn(ms, **params) -> ms``; ``impl`` may return a dict of extra facts
-        (resolved lengths, fall-backs, ...) that goes into the history record.
+        (resolved lengths, fall-backs, ...) that goes into the history record; a
+        ``generator`` returns the ids of the meshes it added under :data:`GENERATED_MESHES`.
 
     Examples
     --------
     >>> from nm_filters.registry import register, Float
-    >>> @register("apply_coord_example_shift", category="example",
+    >>> @register("apply_coord_example_shift", category="example", role="denoiser",
     ...           params=[Float("amount", 0.0, "Shift.")])
     ... def _shift(ms, *, amount):
     ...     '''Do nothing useful (an example).'''
     """
     params = tuple(params)
+    if role not in ROLES:
+        raise ValueError(f"filter {name!r}: role {role!r} is not one of {', '.join(ROLES)}")
+    if (levels is not None) != (role in NOISE_ROLES):
+        raise ValueError(f"filter {name!r}: a {role} filter " + ("needs" if levels is None else "has no")
+                         + " severity levels")
+    if levels is not None and sorted(levels) != [1, 2, 3, 4, 5]:
+        raise ValueError(f"filter {name!r}: severity levels must be 1 to 5, got {sorted(levels)}")
 
     def decorate(impl: Callable) -> Callable:
         if name in _FILTERS:
             raise ValueError(f"filter {name!r} is registered twice")
         spec = FilterSpec(name, category, params, impl,
                           with_parameters_section(inspect.getdoc(impl) or "", params),
-                          requires_faces, tuple(checks))
+                          requires_faces, tuple(checks), role, levels)
+        for level in (levels or {}).values():
+            spec.resolve(level)   # a level that is not a valid parameter set fails here, not in use
 
         @functools.wraps(impl)
         def public(ms, **kwargs):
@@ -413,8 +466,9 @@ def _run(spec: FilterSpec, ms, kwargs: dict):
     with records.stamp_before_first_change(ms, checked):
         info = spec.impl(ms, **call) or {}
     current = ms.current_mesh_id()
-    # a generate_* filter lists the meshes it added: each of them gets the record
-    for mesh_id in info.get("generated_meshes", [current]):
+    # a generator lists the meshes it added (its further outputs): each of them gets the record
+    generated = info.get(GENERATED_MESHES, [current]) if spec.role == "generator" else [current]
+    for mesh_id in generated:
         ms.set_current_mesh(mesh_id)
         records.record(ms, spec.name, values, info)
     ms.set_current_mesh(current)
@@ -483,7 +537,7 @@ def get_spec(name: str) -> FilterSpec:
 
 
 def filter_info(name: str) -> dict:
-    """Describe an nm filter: category, summary, docstring, parameters, severity levels.
+    """Describe an nm filter: category, role, summary, docstring, parameters, severity levels.
 
     Examples
     --------
@@ -494,7 +548,8 @@ def filter_info(name: str) -> dict:
     """
     spec = get_spec(name)
     return {
-        "name": spec.name, "category": spec.category, "summary": spec.summary, "doc": spec.doc,
+        "name": spec.name, "category": spec.category, "role": spec.role, "summary": spec.summary,
+        "doc": spec.doc,
         "random": spec.random, "requires_faces": spec.requires_faces,
         "parameters": [p.describe() for p in spec.params],
         "severity": {int(k): dict(v) for k, v in (spec.severity or {}).items()},

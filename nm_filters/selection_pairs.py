@@ -52,7 +52,7 @@ def _remove(ms, element: str, mask: np.ndarray) -> dict:
 
 
 def register_pair(choose: Callable, select: str, remove: str, *, element: str, category: str,
-                  params: Iterable[Param], select_doc: str, remove_doc: str,
+                  params: Iterable[Param], levels: dict, select_doc: str, remove_doc: str,
                   requires_faces: bool = True, checks: Iterable[Callable] = (),
                   clear_vertex_selection: bool = True, record_removed: bool = True):
     """Register the selection filter ``select`` and its removal twin ``remove``, both made
@@ -74,6 +74,9 @@ def register_pair(choose: Callable, select: str, remove: str, *, element: str, c
     params : iterable of Param
         Shared by both filters; a random pair declares :func:`~nm_filters.registry.Seed`
         and ``choose`` receives ``rng``.
+    levels : dict
+        The removal's five severity levels (:func:`~nm_filters.registry.Levels`); the
+        selection (role ``selection``) has none, the removal has role ``removal``.
     select_doc, remove_doc : str
         The docstrings of the two filters (the registry adds their Parameters section).
     requires_faces, checks
@@ -92,12 +95,12 @@ def register_pair(choose: Callable, select: str, remove: str, *, element: str, c
 
     Examples
     --------
-    >>> from nm_filters.registry import Seed
+    >>> from nm_filters.registry import Levels, Seed
     >>> def _every_face(ms, filter_name, *, rng):
     ...     return np.ones(ms.current_mesh().face_number(), dtype=bool), {}
     >>> select, remove = register_pair(
     ...     _every_face, "compute_selection_example_faces", "meshing_remove_example_faces",
-    ...     element="face", category="example", params=[Seed()],
+    ...     element="face", category="example", params=[Seed()], levels=Levels(),
     ...     select_doc="Select every face (an example).", remove_doc="Remove every face (an example).")
     """
     if element not in ELEMENTS:
@@ -118,9 +121,10 @@ def register_pair(choose: Callable, select: str, remove: str, *, element: str, c
         return info
 
     public = []
-    for name, impl, doc in ((select, select_impl, select_doc), (remove, remove_impl, remove_doc)):
+    for name, impl, doc, role, table in ((select, select_impl, select_doc, "selection", None),
+                                         (remove, remove_impl, remove_doc, "removal", levels)):
         impl.__doc__ = doc
         impl.__module__ = choose.__module__
-        public.append(register(name, category=category, params=params, requires_faces=requires_faces,
-                               checks=checks)(impl))
+        public.append(register(name, category=category, role=role, params=params, levels=table,
+                               requires_faces=requires_faces, checks=checks)(impl))
     return tuple(public)

@@ -20,44 +20,50 @@ As ImageNet-C does for images, every noise filter has levels 1..5, kept as data
   6, 5 and 3 viewpoints). Their damage grows strictly with the level but is not calibrated
   to the fractions above (one viewpoint alone removes more than half of any closed mesh).
 
-The table itself is data in :mod:`nm_filters.severity_levels`; ``filter_info`` and
-``nm-filters describe`` show it.
+Each filter declares its levels where it is registered (``register(..., levels=Levels(...))``,
+:func:`nm_filters.registry.Levels`); :data:`LEVELS` gathers them, and ``filter_info`` and
+``nm-filters describe`` show them.
 """
 
 from __future__ import annotations
 
 from .errors import ParameterError
-from .registry import get_spec
-from .severity_levels import LEVELS
+from .registry import NOISE_ROLES, get_spec, specs
 
 __all__ = ["LEVELS", "levels", "corrupt", "is_noise_filter", "is_removal_filter"]
 
 
-def is_noise_filter(name: str) -> bool:
-    """Whether the filter corrupts the mesh (and so must have severity levels).
+def __getattr__(name: str):
+    """``LEVELS``: ``{filter name: {level: parameters}}`` of every noise filter, gathered from the
+    declarations (the filter modules are imported when it is first read)."""
+    if name == "LEVELS":
+        return {spec.name: spec.levels for spec in specs() if spec.levels}
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
-    Noise filters are the ``apply_coord_noise_*`` and the ``meshing_remove_*`` filters;
-    denoisers, ``compute_scalar_*`` classifiers and pure selections are not.
+
+def is_noise_filter(name: str) -> bool:
+    """Whether the filter corrupts the mesh (and so has severity levels): its declared role is
+    ``noise`` or ``removal`` (:data:`nm_filters.registry.NOISE_ROLES`); denoisers, classifiers,
+    selections and generators are not.
 
     Examples
     --------
     >>> is_noise_filter("apply_coord_noise_gaussian"), is_noise_filter("compute_selection_random_vertices")
     (True, False)
     """
-    spec = get_spec(name)
-    return spec.category != "denoise" and name.startswith(("apply_coord_noise_", "meshing_remove_"))
+    return get_spec(name).role in NOISE_ROLES
 
 
 def is_removal_filter(name: str) -> bool:
-    """Whether the filter removes elements (``meshing_remove_*``), so that the damaged mesh no
-    longer corresponds face by face to the clean one.
+    """Whether the filter removes elements (declared role ``removal``), so that the damaged mesh
+    no longer corresponds face by face to the clean one.
 
     Examples
     --------
     >>> is_removal_filter("meshing_remove_vertex_cluster"), is_removal_filter("apply_coord_noise_gaussian")
     (True, False)
     """
-    return name.startswith("meshing_remove_")
+    return get_spec(name).role == "removal"
 
 
 def levels(name: str) -> dict[int, dict]:

@@ -313,3 +313,65 @@ def test_pymeshlab_filters_run_through_apply_filter():
     assert ms.current_mesh().face_number() == 4 * 1280
     with pytest.raises(ParameterError, match="no_such_parameter"):
         nm_filters.apply_filter(ms, "meshing_surface_subdivision_midpoint", no_such_parameter=1)
+
+
+# ------------------------------------------------------------------ declared roles and levels
+
+EXPECTED_ROLES = {"apply_coord_denoise_": "denoiser", "apply_coord_noise_": "noise",
+                  "compute_scalar_": "classification", "compute_selection_": "selection",
+                  "generate_": "generator", "meshing_remove_": "removal"}
+
+
+@pytest.mark.parametrize("name", FILTERS)
+def test_every_filter_declares_its_role_and_the_noise_roles_their_levels(name):
+    spec = get_spec(name)
+    assert spec.role in registry.ROLES
+    assert nm_filters.filter_info(name)["role"] == spec.role
+    # today's filters follow pymeshlab's naming; the role is declared, not read from it
+    assert spec.role == next(role for prefix, role in EXPECTED_ROLES.items() if name.startswith(prefix))
+    assert (spec.levels is not None) == (spec.role in registry.NOISE_ROLES)
+
+
+def test_the_noise_and_removal_questions_read_the_declared_role(monkeypatch):
+    from nm_filters import severity
+    spec = get_spec("meshing_remove_random_faces")
+    monkeypatch.setattr(spec, "role", "selection")
+    assert not severity.is_noise_filter(spec.name) and not severity.is_removal_filter(spec.name)
+    monkeypatch.setattr(get_spec("compute_selection_random_faces"), "role", "removal")
+    assert severity.is_removal_filter("compute_selection_random_faces")
+
+
+@pytest.mark.parametrize("role, levels, message", [
+    ("noisy", None, "role 'noisy' is not one of noise, removal"),
+    ("noise", None, "a noise filter needs severity levels"),
+    ("selection", registry.Levels(amount=[1, 2, 3, 4, 5]), "a selection filter has no severity levels"),
+    ("removal", {1: {}, 2: {}}, "severity levels must be 1 to 5"),
+])
+def test_register_refuses_a_wrong_role_or_levels(role, levels, message):
+    with pytest.raises(ValueError, match=message):
+        registry.register("meshing_remove_example_wrong", category="example", role=role, levels=levels,
+                          params=[registry.Float("amount", 1.0, "Amount.", low=0)])
+    assert not registry.is_nm_filter("meshing_remove_example_wrong")
+
+
+def test_register_refuses_a_level_that_is_no_valid_parameter_set():
+    declare = registry.register("apply_coord_noise_example_wrong", category="example", role="noise",
+                                levels=registry.Levels(amount=[1, 2, 3, 4, -5]),
+                                params=[registry.Float("amount", 1.0, "Amount.", low=0)])
+    with pytest.raises(ParameterError, match="parameter 'amount': -5.0 is out of range"):
+        declare(lambda ms, *, amount: None)
+    assert not registry.is_nm_filter("apply_coord_noise_example_wrong")
+
+
+def test_only_a_generator_spreads_its_record_over_the_meshes_it_names(monkeypatch):
+    """The further outputs (registry.GENERATED_MESHES) belong to the generator role."""
+    spec = get_spec("apply_coord_noise_gaussian")
+    impl = spec.impl
+    monkeypatch.setattr(spec, "impl", lambda ms, **call: {**(impl(ms, **call) or {}),
+                                                          registry.GENERATED_MESHES: [0, 1]})
+    ms = sphere(2)
+    ms.create_sphere(subdiv=1)   # mesh 1, current
+    nm_filters.apply_coord_noise_gaussian(ms, seed=1)
+    assert len(nm_filters.history(ms)) == 1
+    ms.set_current_mesh(0)
+    assert nm_filters.history(ms) == []

@@ -83,7 +83,7 @@ _NORMAL_ITERATIONS = "Normal filtering iterations."
 _VERTEX_ITERATIONS = "Vertex update iterations (x_i += mean over incident faces of n (n·(c - x_i)))."
 
 
-@register("apply_coord_denoise_bilateral_normal", category="denoise", requires_faces=True, params=[
+@register("apply_coord_denoise_bilateral_normal", category="denoise", role="denoiser", requires_faces=True, params=[
     Float("sigma_s", 2.0, "Spatial Gaussian width σ_s, × the mean centroid distance of edge-adjacent faces "
           "(the paper's σ_c is that mean distance; the authors' code defaults to 1.0).",
           low=0.0, low_open=True),
@@ -129,7 +129,7 @@ def apply_coord_denoise_bilateral_normal(ms, *, sigma_s, sigma_r, normal_iterati
                           vertex_iterations, unit)
 
 
-@register("apply_coord_denoise_guided_normal", category="denoise", requires_faces=True, params=[
+@register("apply_coord_denoise_guided_normal", category="denoise", role="denoiser", requires_faces=True, params=[
     Float("radius", 2.0, "Filtering neighbourhood: the faces reached through face rings (faces sharing a "
           "vertex) without leaving a ball of this radius around the centroid, × the mean centroid distance "
           "of edge-adjacent faces.", low=0.0, low_open=True),
@@ -182,7 +182,7 @@ def apply_coord_denoise_guided_normal(ms, *, radius, sigma_s, sigma_r, normal_it
     return _write(ms, "apply_coord_denoise_guided_normal", vertices, moved, unit)
 
 
-@register("apply_coord_denoise_feature_preserving", category="denoise", requires_faces=True, params=[
+@register("apply_coord_denoise_feature_preserving", category="denoise", role="denoiser", requires_faces=True, params=[
     Float("threshold", 0.3, "The paper's T on n_i·n_j: neighbours with a smaller dot product get no weight, "
           "the others (n_i·n_j − T)²; larger keeps sharper features (and more noise).",
           low=0.0, high=1.0, high_open=True),

@@ -22,7 +22,7 @@ from .. import meshset, records
 from ..errors import MeshError
 from ..kernels.node import DISTRIBUTIONS, sample
 from ..kernels.geometry import random_unit_vectors
-from ..registry import Bool, Choice, Float, Seed, register
+from ..registry import Bool, Choice, Float, Levels, Seed, register
 from ..units import resolve_unit_in_background, unit_param
 
 __all__ = ["apply_coord_noise_impulsive"] + [f"apply_coord_noise_{d}" for d in DISTRIBUTIONS]
@@ -123,14 +123,16 @@ def _make_distribution_filter(dist):
     impl.__doc__ = _DISTRIBUTION_DOC.format(
         title=dist.title, names=", ".join(p[0] for p in dist.params), name=name,
         arguments=", ".join(f"{p}={d!r}" for p, d, *_ in dist.params))
-    return register(name, category="node", params=params + _common_params(), checks=checks)(impl)
+    return register(name, category="node", role="noise", params=params + _common_params(),
+                    levels=Levels(**dist.levels), checks=checks)(impl)
 
 
 for _dist in DISTRIBUTIONS.values():
     globals()[f"apply_coord_noise_{_dist.name}"] = _make_distribution_filter(_dist)
 
 
-@register("apply_coord_noise_impulsive", category="node", params=[
+@register("apply_coord_noise_impulsive", category="node", role="noise",
+          levels=Levels(fraction=[0.1, 0.15, 0.2, 0.25, 0.3], sigma=[0.5, 0.6667, 1.0, 1.2, 1.667]), params=[
     Float("sigma", 0.2, "Standard deviation of the impulses, in units of `unit`.", low=0.0, low_open=True),
     Float("fraction", 0.2, "Fraction of the (selected) vertices that move, chosen without replacement.",
           low=0.0, high=1.0),

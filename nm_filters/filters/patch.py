@@ -22,7 +22,7 @@ from .. import meshset, records
 from ..errors import ParameterError
 from ..kernels.patch import CLASS_NAMES, DEFAULT_THRESHOLDS, classify_eigenvalues, grow_face_mask, \
     nvt_eigenvalues
-from ..registry import Choice, Float, Int, Seed, Subset, register
+from ..registry import Choice, Float, Int, Levels, Seed, Subset, register
 from ..selection_pairs import register_pair
 from ..units import resolve_unit, unit_param
 
@@ -90,7 +90,7 @@ def _grown(ms, seeds, grow_rings, grow_mode):
     return meshset.face_selection(ms)
 
 
-@register("compute_scalar_nvt_class_per_face", category="patch", requires_faces=True,
+@register("compute_scalar_nvt_class_per_face", category="patch", role="classification", requires_faces=True,
           params=_tensor_params())
 def compute_scalar_nvt_class_per_face(ms, *, rings, sigma, unit, c1, c2, c3, c4, c5):
     """Classify every face as Plane (1), Edge (2), Corner (3) or Transitional (4) by its
@@ -147,6 +147,8 @@ def _patches(ms, filter_name, *, rng, classes, probability, grow_rings, grow_mod
 compute_selection_patch_by_nvt_class, meshing_remove_nvt_patches = register_pair(
     _patches, "compute_selection_patch_by_nvt_class", "meshing_remove_nvt_patches", element="face",
     category="patch", params=_tensor_params() + _selection_params(),
+    levels=Levels(probability=[0.003, 0.006, 0.01, 0.02, 0.03], grow_rings=[2, 2, 3, 3, 4],
+                  classes=("corner", "edge", "transitional")),
     clear_vertex_selection=False, record_removed=False, select_doc="""
     Select random patches around faces of the chosen NVT classes.
 

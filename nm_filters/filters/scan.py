@@ -23,7 +23,7 @@ from ..kernels.sensor_raster import unit_face_normals
 from ..kernels.geometry import bbox_diagonal, mean_edge_length
 from ..kernels.scan import MODELS, rigid_motion, scan_view
 from ..lazy import lazy_import
-from ..registry import Choice, Float, Int, Point, Seed, Subset, register
+from ..registry import GENERATED_MESHES, Choice, Float, Int, Point, Seed, Subset, register
 from .sensor import MODEL_CONSTANTS, VIEWPOINTS, check_cameras
 
 spatial = lazy_import("scipy.spatial")                        # imported when a scan runs
@@ -80,7 +80,7 @@ def _checks():
     return [lidar_only, pixels]
 
 
-@register("generate_virtual_scan", category="scan", requires_faces=True, checks=_checks(), params=[
+@register("generate_virtual_scan", category="scan", role="generator", requires_faces=True, checks=_checks(), params=[
     Choice("model", "kinect_v1", MODELS, "Per-pixel sensor model: 'ideal' (no noise), 'kinect_v1', "
            "'kinect_v2', 'structured_light', 'redwood', 'tof', 'lidar' (see the docstring)."),
     Subset("viewpoints", ("front",), VIEWPOINTS, "Named viewpoints (used when view_count and "
@@ -294,7 +294,7 @@ def generate_virtual_scan(ms, *, rng, model, viewpoints, view_count, camera_posi
                                           vertices, faces, model)
             ids = [mesh_id]
             info.update(recon)
-    info["generated_meshes"] = ids
+    info[GENERATED_MESHES] = ids   # the further outputs, in order; the last is current
     info["clean_mesh"] = clean_id
     return info
 

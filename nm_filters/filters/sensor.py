@@ -25,13 +25,16 @@ from ..kernels.sensor_camera import (NAMED_VIEWPOINTS, camera_frame, incidence_c
                               viewpoint_position, winding_number)
 from ..kernels.geometry import bbox_diagonal
 from ..kernels.sensor_raster import visible_faces
-from ..registry import Bool, Choice, Float, Int, Point, Seed, Subset, register
+from ..registry import Bool, Choice, Float, Int, Levels, Point, Seed, Subset, register
 
 __all__ = ["apply_coord_noise_depth_sensor", "compute_selection_occluded_vertices",
            "meshing_remove_occluded_faces"]
 
 MODELS = ("kinect_v1", "kinect_v2", "structured_light")
 VIEWPOINTS = tuple(NAMED_VIEWPOINTS)
+_AXES = ("front", "back", "left", "right", "top", "bottom")   # severity levels: fewer viewpoints
+_CORNERS = ("front_left_top", "front_right_top", "back_left_top", "back_right_top",
+            "front_left_bottom", "front_right_bottom", "back_left_bottom", "back_right_bottom")
 _FOCAL_LENGTH = {"kinect_v1": 585.0, "kinect_v2": 365.0, "structured_light": 580.0}
 
 
@@ -113,7 +116,8 @@ def check_cameras(name, positions, target, vertices, faces) -> None:
 
 # ---------------------------------------------------------------- sensor noise
 
-@register("apply_coord_noise_depth_sensor", category="sensor", requires_faces=True, params=[
+@register("apply_coord_noise_depth_sensor", category="sensor", role="noise", requires_faces=True,
+          levels=Levels(model="kinect_v1", max_angle=70.0, working_distance=[1.0, 2.0, 3.0, 4.0, 5.0]), params=[
     Choice("model", "kinect_v1", MODELS, "Sensor noise model: 'kinect_v1' (Nguyen et al. 2012), "
            "'kinect_v2' (Fankhauser et al. 2015), 'structured_light' (Khoshelham and Elberink 2012)."),
     *_camera_params(single=True),
@@ -284,7 +288,7 @@ def _seen_vertices(n_vertices: int, faces: np.ndarray, seen: np.ndarray) -> np.n
     return mask
 
 
-@register("compute_selection_occluded_vertices", category="sensor", requires_faces=True,
+@register("compute_selection_occluded_vertices", category="sensor", role="selection", requires_faces=True,
           params=_occlusion_params())
 def compute_selection_occluded_vertices(ms, **params):
     """Select the vertices that no camera sees: those on no face any camera sees.
@@ -309,8 +313,10 @@ def compute_selection_occluded_vertices(ms, **params):
     return {"cameras": positions.tolist(), "occluded_vertices": int(occluded.sum())}
 
 
-@register("meshing_remove_occluded_faces", category="sensor", requires_faces=True,
-          params=_occlusion_params())
+@register("meshing_remove_occluded_faces", category="sensor", role="removal", requires_faces=True,
+          params=_occlusion_params(), levels=Levels(viewpoints=[_AXES + _CORNERS, _AXES + _CORNERS[:4], _AXES,
+                                                                _AXES[:5], ("front", "right", "top")],
+                                                    max_angle=40.0))
 def meshing_remove_occluded_faces(ms, **params):
     """Remove the faces that no camera sees, then the vertices left unreferenced.
 

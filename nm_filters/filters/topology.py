@@ -35,7 +35,7 @@ import numpy as np
 from .. import meshset, records
 from ..errors import MeshError, ParameterError, warn
 from ..kernels import topology as topo
-from ..registry import Choice, Float, Int, Seed
+from ..registry import Choice, Float, Int, Levels, Seed
 from ..selection_pairs import register_pair
 
 HOP_UNITS = ("diameter", "hops", "area")
@@ -191,7 +191,8 @@ def _random_vertices(ms, name, *, rng, probability):
 
 compute_selection_random_vertices, meshing_remove_random_vertices = register_pair(
     _random_vertices, "compute_selection_random_vertices", "meshing_remove_random_vertices",
-    element="vertex", category="topology", params=[_probability_param("vertex"), Seed()], select_doc="""
+    element="vertex", category="topology", params=[_probability_param("vertex"), Seed()],
+    levels=Levels(probability=[0.003345, 0.006712, 0.01695, 0.03451, 0.07168]), select_doc="""
     Select each vertex independently with probability ``probability``.
 
     Replaces the vertex selection with the drawn vertices and the face selection with the
@@ -229,7 +230,8 @@ def _random_faces(ms, name, *, rng, probability):
 
 compute_selection_random_faces, meshing_remove_random_faces = register_pair(
     _random_faces, "compute_selection_random_faces", "meshing_remove_random_faces", element="face",
-    category="topology", params=[_probability_param("face"), Seed()], select_doc="""
+    category="topology", params=[_probability_param("face"), Seed()],
+    levels=Levels(probability=[0.01, 0.02, 0.05, 0.1, 0.2]), select_doc="""
     Select each face independently with probability ``probability``.
 
     Replaces the face selection and clears the vertex selection. Only selects: the current
@@ -263,6 +265,8 @@ compute_selection_random_faces, meshing_remove_random_faces = register_pair(
 compute_selection_vertex_cluster, meshing_remove_vertex_cluster = register_pair(
     _clusters, "compute_selection_vertex_cluster", "meshing_remove_vertex_cluster", element="vertex",
     category="topology", params=_cluster_params() + [Seed()], checks=[_area_fractions],
+    levels=Levels(radius=[0.1, 0.14, 0.22, 0.31, 0.45], divider=[0.08, 0.112, 0.176, 0.248, 0.36],
+                  sigma=0.5, hop_unit="diameter"),
     select_doc="""
     Select one BFS cluster C(c, σ, h, R) of vertices around a centre.
 
@@ -308,7 +312,11 @@ compute_selection_vertex_cluster, meshing_remove_vertex_cluster = register_pair(
 compute_selection_vertex_cluster_set, meshing_remove_vertex_cluster_set = register_pair(
     _clusters, "compute_selection_vertex_cluster_set", "meshing_remove_vertex_cluster_set",
     element="vertex", category="topology", params=_cluster_params() + _set_params() + [Seed()],
-    checks=[_whole_spacing, _area_fractions], select_doc="""
+    checks=[_whole_spacing, _area_fractions],
+    levels=Levels(radius=[0.06, 0.085, 0.13, 0.18, 0.26], divider=[0.048, 0.068, 0.104, 0.144, 0.208],
+                  spacing=[0.12, 0.17, 0.26, 0.36, 0.52], count=3, sigma=0.5, hop_unit="diameter",
+                  strategy="merged"),
+    select_doc="""
     Select a set of K BFS clusters whose centres are about D hops apart.
 
     The first centre is ``center`` or random; each next one is drawn among the vertices
