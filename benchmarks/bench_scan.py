@@ -70,9 +70,9 @@ def six_views_and_reconstruction() -> None:
     normals, normal_time = timed(lambda: scan.oriented_point_normals(ms, points, cameras))
     footprint = float(np.mean(np.concatenate([v.depth for v in views]))) / focal
     depth = scan.poisson_depth_for(points, footprint)
-    (V, F), poisson = timed(lambda: scan.poisson_surface(ms, points, normals, depth))
+    (V, F), poisson = timed(lambda: meshset.poisson_surface(ms, points, normals, depth))
     (V, F), trim = timed(lambda: scan.trimmed(V, F, points, 2.0 * footprint))
-    _, cleanup = timed(lambda: scan.add_cleaned_mesh(ms, V, F, "bench"))
+    _, cleanup = timed(lambda: meshset.add_cleaned_mesh(ms, V, F, "bench"))
     cleaned = meshset.vertex_matrix(ms)
     _, truth = timed(lambda: scan.nearest_clean_truth(cleaned, vertices, faces))
     whole = torus()

@@ -22,6 +22,7 @@ pymeshlab has no setters; this module knows the paths that work (see DESIGN.md):
 from __future__ import annotations
 
 import atexit
+import contextlib
 import os
 import re
 import shutil
@@ -41,6 +42,8 @@ __all__ = [
     "dilate_face_selection", "remove_vertices", "remove_selected_faces", "recompute_normals",
     "as_meshset", "write_face_attribute", "set_face_quality_from_attribute", "referenced_vertices",
     "select_faces_touching_selected_vertices", "remove_temporary_folder",
+    "current_mesh_id", "counts", "stored_vertex_normals", "add_mesh", "temporary_mesh",
+    "point_cloud_normals", "poisson_surface", "add_cleaned_mesh",
 ]
 
 _TEMP_ROOT = "/dev/shm" if os.access("/dev/shm", os.W_OK) else tempfile.gettempdir()
@@ -167,9 +170,13 @@ def recompute_normals(ms) -> None:
     """
     if has_faces(ms):
         _changing(ms)
-        ms.compute_normal_per_face()
-        # 'Simple Average' normalises the face normals itself, then sums and normalises
-        ms.compute_normal_per_vertex(weightmode="Simple Average")
+        _pymeshlab_normals(ms)
+
+
+def _pymeshlab_normals(ms) -> None:
+    ms.compute_normal_per_face()
+    # 'Simple Average' normalises the face normals itself, then sums and normalises
+    ms.compute_normal_per_vertex(weightmode="Simple Average")
 
 
 def unit_vertex_normals(ms, *, recompute: bool = True) -> tuple[np.ndarray, np.ndarray]:
@@ -603,3 +610,119 @@ def set_face_quality_from_attribute(ms, name: str) -> None:
     """
     _changing(ms)
     ms.compute_scalar_by_function_per_face(q=name)
+
+
+# ------------------------------------------------ new meshes: the outputs of generator filters
+#
+# A generator (``generate_virtual_scan``) leaves the clean mesh as it is and adds meshes; these
+# helpers add, measure and remove meshes of a MeshSet and run the reconstruction that makes one.
+# They change no existing mesh, so no ``before_change`` hook runs.
+
+def current_mesh_id(ms) -> int:
+    """The id of the current mesh."""
+    return ms.current_mesh_id()
+
+
+def counts(ms) -> tuple[int, int]:
+    """The number of vertices and faces of the current mesh.
+
+    Examples
+    --------
+    >>> ms = pymeshlab.MeshSet(); ms.create_tetrahedron()
+    >>> counts(ms)
+    (4, 4)
+    """
+    mesh = ms.current_mesh()
+    return mesh.vertex_number(), mesh.face_number()
+
+
+def stored_vertex_normals(ms) -> np.ndarray:
+    """The current mesh's vertex normals as pymeshlab stores them (not recomputed), (n, 3) float64."""
+    return np.array(ms.current_mesh().vertex_normal_matrix(), dtype=np.float64)
+
+
+def add_mesh(ms, label: str, vertices: np.ndarray, faces: np.ndarray | None = None, *,
+             vertex_normals: np.ndarray | None = None, vertex_quality: np.ndarray | None = None,
+             normals: bool = True) -> int:
+    """Add a mesh made of arrays to ``ms``; it becomes the current mesh. Returns its id.
+
+    With faces (and ``normals``), its normals are pymeshlab's, as :func:`recompute_normals`
+    makes them; a point cloud keeps ``vertex_normals`` (if given).
+
+    Examples
+    --------
+    >>> ms = pymeshlab.MeshSet(); ms.create_tetrahedron()
+    >>> add_mesh(ms, "copy", vertex_matrix(ms), face_matrix(ms)), ms.mesh_number(), counts(ms)
+    (1, 2, (4, 4))
+    """
+    kwargs = {"vertex_matrix": np.ascontiguousarray(vertices, dtype=np.float64)}
+    if vertex_quality is not None:
+        kwargs["v_scalar_array"] = np.asarray(vertex_quality, dtype=np.float64)
+    if faces is not None:
+        kwargs["face_matrix"] = np.ascontiguousarray(faces, dtype=np.int32)
+    if vertex_normals is not None:
+        kwargs["v_normals_matrix"] = np.ascontiguousarray(vertex_normals, dtype=np.float64)
+    ms.add_mesh(pymeshlab.Mesh(**kwargs), label)
+    if normals and faces is not None and len(faces):
+        _pymeshlab_normals(ms)
+    return ms.current_mesh_id()
+
+
+@contextlib.contextmanager
+def temporary_mesh(ms, label: str, vertices: np.ndarray, **arrays):
+    """Within the block, a mesh made of arrays (as :func:`add_mesh`, no normals computed) is
+    the current mesh (the block receives its id); afterwards it is deleted and the former
+    current mesh is current again.
+
+    Examples
+    --------
+    >>> ms = pymeshlab.MeshSet(); ms.create_tetrahedron()
+    >>> with temporary_mesh(ms, "points", np.zeros((3, 3))):
+    ...     counts(ms)
+    (3, 0)
+    >>> ms.mesh_number(), counts(ms)
+    (1, (4, 4))
+    """
+    current = ms.current_mesh_id()
+    mesh_id = add_mesh(ms, label, vertices, normals=False, **arrays)
+    try:
+        yield mesh_id
+    finally:
+        ms.set_current_mesh(mesh_id)
+        ms.delete_current_mesh()
+        ms.set_current_mesh(current)
+
+
+def point_cloud_normals(ms, points: np.ndarray, *, k: int = 10) -> np.ndarray:
+    """pymeshlab's normals of a point cloud (``compute_normal_for_point_clouds``, ``k``
+    neighbours, no smoothing, unoriented), (n, 3) float64; ``ms`` is left as it was."""
+    with temporary_mesh(ms, "nm_scan_normals", points):
+        ms.compute_normal_for_point_clouds(k=k, smoothiter=0, flipflag=False, viewpos=np.zeros(3))
+        return stored_vertex_normals(ms)
+
+
+def poisson_surface(ms, points, normals, depth: int) -> tuple[np.ndarray, np.ndarray]:
+    """pymeshlab's screened Poisson surface of oriented points, as arrays (vertices float64,
+    faces int64); ``ms`` is left as it was (its temporary meshes are removed)."""
+    with temporary_mesh(ms, "nm_scan_fused", points, vertex_normals=normals):   # the points
+        ms.generate_surface_reconstruction_screened_poisson(
+            visiblelayer=False, depth=depth, fulldepth=5, cgdepth=0, scale=1.1, samplespernode=1.5,
+            pointweight=4.0, iters=8, confidence=False, preclean=False,
+            threads=1)   # 2 threads were 5-10x slower on a loaded 2-core machine
+        V = np.array(ms.current_mesh().vertex_matrix(), dtype=np.float64)
+        F = np.array(ms.current_mesh().face_matrix(), dtype=np.int64)
+        ms.delete_current_mesh()   # the surface; the points go when the block ends
+    return V, F
+
+
+def add_cleaned_mesh(ms, V, F, label: str) -> int:
+    """Add the mesh (current afterwards; its id) and clean it as scanning software does:
+    pieces under 1 % of the faces, null faces and unreferenced vertices removed; normals
+    recomputed."""
+    mesh_id = add_mesh(ms, label, V, F, normals=False)
+    ms.meshing_remove_connected_component_by_face_number(mincomponentsize=max(int(0.01 * len(F)), 1),
+                                                         removeunref=True)
+    ms.meshing_remove_null_faces()
+    ms.meshing_remove_unreferenced_vertices()
+    _pymeshlab_normals(ms)
+    return mesh_id

@@ -163,3 +163,37 @@ def test_only_the_command_line_imports_the_command_modules():
     offenders.update({name: commands(_imports_of_script(path)) for name, path in SCRIPTS.items()})
     assert {name: found for name, found in offenders.items() if found} == {}
     assert SCRIPTS and "nm_filters.commands" in IMPORTS["nm_filters.cli"]
+
+
+#: TEMPORARY: filter modules that still read the MeshSet themselves (``ms.current_mesh()``);
+#: the branch converting them (h-arrays, issue 20 item 2) empties this list. A module leaves
+#: it as soon as it is clean (the test below says so), and no module joins it.
+STILL_TOUCHING_THE_MESHSET = {"nm_filters.filters.node", "nm_filters.filters.patch",
+                              "nm_filters.filters.topology"}
+
+
+def meshset_uses(path: Path) -> list[str]:
+    """pymeshlab imports and MeshSet method calls of a module: every call of a method of
+    ``ms`` (the name every filter gives its MeshSet) and every ``.current_mesh()``."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
+            found += [f"line {node.lineno}: import {n}" for n in names if n.split(".")[0] == "pymeshlab"]
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+            receiver = node.func.value
+            if (isinstance(receiver, ast.Name) and receiver.id == "ms") or node.func.attr == "current_mesh":
+                found.append(f"line {node.lineno}: .{node.func.attr}()")
+    return found
+
+
+def test_filter_modules_leave_the_meshset_to_the_glue_module():
+    """Only meshset.py reads or writes a MeshSet: no module in filters/ imports pymeshlab or
+    calls a MeshSet method (helpers included)."""
+    assert meshset_uses(PACKAGE / "meshset.py")            # the detector finds what is there
+    modules = {name: path for name, path in MODULES.items() if name.startswith("nm_filters.filters.")}
+    uses = {name: meshset_uses(path) for name, path in modules.items()}
+    assert {name: found for name, found in uses.items()
+            if found and name not in STILL_TOUCHING_THE_MESHSET} == {}
+    clean = sorted(name for name in STILL_TOUCHING_THE_MESHSET if not uses[name])
+    assert clean == [], f"{clean} no longer touch the MeshSet: take them off STILL_TOUCHING_THE_MESHSET"

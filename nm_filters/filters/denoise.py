@@ -40,9 +40,28 @@ def _prepare(ms):
     return vertices, faces, geometry, pairs, unit
 
 
-def _finish(ms, name, vertices, faces, normals, vertex_iterations, unit):
-    moved = kd.update_vertices(vertices, faces, normals, iterations=vertex_iterations)
-    return _write(ms, name, vertices, moved, unit)
+def _denoise(ms, name, move):
+    """The denoisers' common run: the current mesh's arrays, face geometry, edge-adjacent face
+    pairs and unit length (:func:`_prepare`); a mesh whose faces are all degenerate is left
+    unchanged; else ``move(vertices, faces, geometry, pairs, unit) -> (moved, facts)`` and the
+    moved vertices are checked and written. Returns the facts for the history."""
+    vertices, faces, geometry, pairs, unit = _prepare(ms)
+    if not unit > 0:
+        return _unchanged(unit)
+    moved, facts = move(vertices, faces, geometry, pairs, unit)
+    return facts | _write(ms, name, vertices, moved, unit)
+
+
+def _normal_filtering(per_squared_level, normal_iterations, vertex_iterations, filter_normals):
+    """The ``move`` of a one-pass normal filter: the normal iterations (from the noise level
+    when None, :func:`_normal_iterations`), the face normals filtered over the faces sharing a
+    vertex by ``filter_normals(geometry, adjacency, iterations, unit)``, then the vertex update."""
+    def move(vertices, faces, geometry, pairs, unit):
+        iterations, used = _normal_iterations(normal_iterations, geometry, pairs, per_squared_level)
+        adjacency = kd.vertex_ring_adjacency(faces, len(vertices))
+        normals = filter_normals(geometry, adjacency, iterations, unit)
+        return kd.update_vertices(vertices, faces, normals, iterations=vertex_iterations), used
+    return move
 
 
 # The normal iterations the noise level may ask for: at least 2 (at Gaussian noise of 0.1 ℓ
@@ -118,15 +137,11 @@ def apply_coord_denoise_bilateral_normal(ms, *, sigma_s, sigma_r, normal_iterati
     >>> ms = nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=0)
     >>> ms = nm_filters.apply_coord_denoise_bilateral_normal(ms)
     """
-    vertices, faces, geometry, pairs, unit = _prepare(ms)
-    if not unit > 0:
-        return _unchanged(unit)
-    normal_iterations, used = _normal_iterations(normal_iterations, geometry, pairs, 50.0)
-    adjacency = kd.vertex_ring_adjacency(faces, len(vertices))
-    normals = kd.bilateral_normals(geometry, adjacency, sigma_s=sigma_s * unit, sigma_r=sigma_r,
-                                   iterations=normal_iterations)
-    return used | _finish(ms, "apply_coord_denoise_bilateral_normal", vertices, faces, normals,
-                          vertex_iterations, unit)
+    def bilateral(geometry, adjacency, iterations, unit):
+        return kd.bilateral_normals(geometry, adjacency, sigma_s=sigma_s * unit, sigma_r=sigma_r,
+                                    iterations=iterations)
+    return _denoise(ms, "apply_coord_denoise_bilateral_normal",
+                    _normal_filtering(50.0, normal_iterations, vertex_iterations, bilateral))
 
 
 @register("apply_coord_denoise_guided_normal", category="denoise", role="denoiser", requires_faces=True, params=[
@@ -174,12 +189,11 @@ def apply_coord_denoise_guided_normal(ms, *, radius, sigma_s, sigma_r, normal_it
     >>> ms = nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=0)
     >>> ms = nm_filters.apply_coord_denoise_guided_normal(ms, normal_iterations=5)
     """
-    vertices, faces, geometry, pairs, unit = _prepare(ms)
-    if not unit > 0:
-        return _unchanged(unit)
-    moved = kd.guided_denoise(vertices, faces, geometry, pairs, unit=unit, radius=radius, sigma_s=sigma_s,
-                              sigma_r=sigma_r, iterations=normal_iterations, vertex_iterations=vertex_iterations)
-    return _write(ms, "apply_coord_denoise_guided_normal", vertices, moved, unit)
+    def guided(vertices, faces, geometry, pairs, unit):
+        return kd.guided_denoise(vertices, faces, geometry, pairs, unit=unit, radius=radius, sigma_s=sigma_s,
+                                 sigma_r=sigma_r, iterations=normal_iterations,
+                                 vertex_iterations=vertex_iterations), {}
+    return _denoise(ms, "apply_coord_denoise_guided_normal", guided)
 
 
 @register("apply_coord_denoise_feature_preserving", category="denoise", role="denoiser", requires_faces=True, params=[
@@ -216,12 +230,7 @@ def apply_coord_denoise_feature_preserving(ms, *, threshold, normal_iterations, 
     >>> ms = nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=0)
     >>> ms = nm_filters.apply_coord_denoise_feature_preserving(ms)
     """
-    vertices, faces, geometry, pairs, unit = _prepare(ms)
-    if not unit > 0:
-        return _unchanged(unit)
-    normal_iterations, used = _normal_iterations(normal_iterations, geometry, pairs, 40.0)
-    adjacency = kd.vertex_ring_adjacency(faces, len(vertices))
-    normals = kd.feature_preserving_normals(geometry, adjacency, threshold=threshold,
-                                            iterations=normal_iterations)
-    return used | _finish(ms, "apply_coord_denoise_feature_preserving", vertices, faces, normals,
-                          vertex_iterations, unit)
+    def feature_preserving(geometry, adjacency, iterations, unit):
+        return kd.feature_preserving_normals(geometry, adjacency, threshold=threshold, iterations=iterations)
+    return _denoise(ms, "apply_coord_denoise_feature_preserving",
+                    _normal_filtering(40.0, normal_iterations, vertex_iterations, feature_preserving))

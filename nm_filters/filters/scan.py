@@ -12,7 +12,6 @@ outputs with their ground truth (``ground_truth(ms)`` fields ``scan_view``, ``sc
 from __future__ import annotations
 
 import numpy as np
-import pymeshlab
 
 from .. import meshset, records
 from ..errors import MeshError, ParameterError
@@ -239,7 +238,7 @@ def generate_virtual_scan(ms, *, rng, model, viewpoints, view_count, camera_posi
     True
     """
     name = "generate_virtual_scan"
-    clean_id = ms.current_mesh_id()
+    clean_id = meshset.current_mesh_id(ms)
     vertices = meshset.vertex_matrix(ms)
     faces = meshset.face_matrix(ms)
     target = 0.5 * (vertices.min(axis=0) + vertices.max(axis=0)) if look_at is None \
@@ -336,16 +335,7 @@ def fused_samples(views) -> tuple[np.ndarray, dict, np.ndarray]:
 
 def _add_output(ms, label, points, faces, normals, quality, truth) -> int:
     """Add one output mesh (current afterwards), stamp it and attach its ground truth."""
-    kwargs = {"vertex_matrix": np.ascontiguousarray(points, dtype=np.float64),
-              "v_scalar_array": np.asarray(quality, dtype=np.float64)}
-    if faces is not None:
-        kwargs["face_matrix"] = np.ascontiguousarray(faces, dtype=np.int32)
-    if normals is not None:
-        kwargs["v_normals_matrix"] = np.ascontiguousarray(normals, dtype=np.float64)
-    ms.add_mesh(pymeshlab.Mesh(**kwargs), label)
-    if faces is not None and len(faces):
-        ms.compute_normal_per_face()
-        ms.compute_normal_per_vertex(weightmode="Simple Average")
+    meshset.add_mesh(ms, label, points, faces, vertex_normals=normals, vertex_quality=quality)
     return _stamp_with_truth(ms, truth)
 
 
@@ -353,7 +343,7 @@ def _stamp_with_truth(ms, truth: dict) -> int:
     """Stamp the current mesh (a new output of the scan) and keep its ground truth; its id."""
     records.stamp(ms)
     records.mesh_record(ms).extra[_TRUTH] = truth
-    return ms.current_mesh_id()
+    return meshset.current_mesh_id(ms)
 
 
 def _add_range_mesh(ms, k, view, depth_jump) -> int:
@@ -369,14 +359,7 @@ def _add_range_mesh(ms, k, view, depth_jump) -> int:
 def oriented_point_normals(ms, points, cameras) -> np.ndarray:
     """Normals of the points as a scanner pipeline estimates them (pymeshlab, k = 10
     neighbours), each turned towards the camera that took its sample."""
-    current = ms.current_mesh_id()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=np.ascontiguousarray(points, dtype=np.float64)), "nm_scan_normals")
-    try:
-        ms.compute_normal_for_point_clouds(k=10, smoothiter=0, flipflag=False, viewpos=np.zeros(3))
-        normals = np.array(ms.current_mesh().vertex_normal_matrix(), dtype=np.float64)
-    finally:
-        ms.delete_current_mesh()
-        ms.set_current_mesh(current)
+    normals = meshset.point_cloud_normals(ms, points, k=10)
     flip = np.einsum("ij,ij->i", normals, cameras - points) < 0
     normals[flip] *= -1
     return normals
@@ -386,15 +369,14 @@ def _reconstruct(ms, points, normals, footprint, poisson_depth, trim_distance, v
     """Screened Poisson of the fused samples, trimmed where no sample is near, cleaned up;
     the result is added (current) with its ground truth."""
     depth = poisson_depth if poisson_depth is not None else poisson_depth_for(points, footprint)
-    V, F = poisson_surface(ms, points, normals, depth)
+    V, F = meshset.poisson_surface(ms, points, normals, depth)
     V, F = trimmed(V, F, points, trim_distance * footprint)
     if not len(F):
         raise MeshError("generate_virtual_scan", "the reconstruction kept no face; increase "
                         "trim_distance or use more views", "trim_distance")
-    add_cleaned_mesh(ms, V, F, f"virtual_scan_{model}_mesh")
-    V = np.array(ms.current_mesh().vertex_matrix(), dtype=np.float64)
-    mesh_id = _stamp_with_truth(ms, nearest_clean_truth(V, vertices, faces))
-    return mesh_id, {"poisson_depth": depth, "reconstructed_faces": ms.current_mesh().face_number()}
+    meshset.add_cleaned_mesh(ms, V, F, f"virtual_scan_{model}_mesh")
+    mesh_id = _stamp_with_truth(ms, nearest_clean_truth(meshset.vertex_matrix(ms), vertices, faces))
+    return mesh_id, {"poisson_depth": depth, "reconstructed_faces": meshset.counts(ms)[1]}
 
 
 def poisson_depth_for(points: np.ndarray, footprint: float) -> int:
@@ -404,27 +386,6 @@ def poisson_depth_for(points: np.ndarray, footprint: float) -> int:
     return int(np.clip(depth, *_POISSON_DEPTH))
 
 
-def poisson_surface(ms, points, normals, depth: int) -> tuple[np.ndarray, np.ndarray]:
-    """pymeshlab's screened Poisson surface of oriented points, as arrays; the MeshSet is left
-    as it was (its temporary meshes are removed)."""
-    current = ms.current_mesh_id()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=np.ascontiguousarray(points), v_normals_matrix=normals),
-                "nm_scan_fused")
-    cloud_id = ms.current_mesh_id()
-    ms.generate_surface_reconstruction_screened_poisson(
-        visiblelayer=False, depth=depth, fulldepth=5, cgdepth=0, scale=1.1, samplespernode=1.5,
-        pointweight=4.0, iters=8, confidence=False, preclean=False,
-        threads=1)   # 2 threads were 5-10x slower on a loaded 2-core machine
-    poisson_id = ms.current_mesh_id()
-    V = np.array(ms.current_mesh().vertex_matrix(), dtype=np.float64)
-    F = np.array(ms.current_mesh().face_matrix(), dtype=np.int64)
-    for mesh_id in (poisson_id, cloud_id):
-        ms.set_current_mesh(mesh_id)
-        ms.delete_current_mesh()
-    ms.set_current_mesh(current)
-    return V, F
-
-
 def trimmed(V, F, points, limit: float) -> tuple[np.ndarray, np.ndarray]:
     """The faces all of whose vertices lie within ``limit`` of a sample, compacted."""
     near = spatial.cKDTree(points).query(V, k=1)[0] <= limit
@@ -432,18 +393,6 @@ def trimmed(V, F, points, limit: float) -> tuple[np.ndarray, np.ndarray]:
     used = np.zeros(len(V), dtype=bool)
     used[F.ravel()] = True
     return V[used], (np.cumsum(used) - 1)[F]
-
-
-def add_cleaned_mesh(ms, V, F, label: str) -> None:
-    """Add the mesh (current afterwards) and clean it as scanning software does: pieces under
-    1 % of the faces, null faces and unreferenced vertices removed; normals recomputed."""
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=V, face_matrix=F.astype(np.int32)), label)
-    ms.meshing_remove_connected_component_by_face_number(mincomponentsize=max(int(0.01 * len(F)), 1),
-                                                         removeunref=True)
-    ms.meshing_remove_null_faces()
-    ms.meshing_remove_unreferenced_vertices()
-    ms.compute_normal_per_face()
-    ms.compute_normal_per_vertex(weightmode="Simple Average")
 
 
 def nearest_clean_truth(V, vertices, faces) -> dict:
