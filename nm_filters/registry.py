@@ -34,7 +34,7 @@ __all__ = [
     "Param", "Float", "Int", "Bool", "Choice", "Subset", "Seed", "Point",
     "FilterSpec", "register", "list_filters", "specs", "is_nm_filter", "filter_info", "get_spec",
     "apply_filter", "install", "suggest", "pymeshlab_filter_names",
-    "parse_param", "parse_params", "ROLES", "NOISE_ROLES", "Levels", "GENERATED_MESHES",
+    "parse_param", "parse_params", "ROLES", "NOISE_ROLES", "Levels", "GENERATED_MESHES", "shared_text",
 ]
 
 #: the package whose modules declare the filters (found by name, imported when first needed)
@@ -376,6 +376,38 @@ def with_parameters_section(doc: str, params: Iterable[Param]) -> str:
     if match is None:
         return doc.rstrip() + "\n\n" + section
     return doc[:match.start()] + section + "\n" + doc[match.start():]
+
+
+def shared_text(**texts):
+    """A decorator that puts shared text into an implementation's docstring before
+    :func:`register` reads it: each line that is only ``{NAME}`` becomes ``texts[NAME]``,
+    indented as that line (e.g. the references several filters cite).
+
+    Examples
+    --------
+    >>> @shared_text(CITE=".. [1] A paper.\\n   Its venue.")
+    ... def _impl(ms):
+    ...     '''Do it.
+    ...
+    ...     References
+    ...     ----------
+    ...     {CITE}
+    ...     '''
+    >>> print(_impl.__doc__.splitlines()[-1])
+       Its venue.
+    """
+    def decorate(impl: Callable) -> Callable:
+        lines = []
+        for line in inspect.cleandoc(impl.__doc__ or "").splitlines():
+            name = line.strip()[1:-1] if line.strip().startswith("{") and line.strip().endswith("}") else None
+            if name in texts:
+                indent = line[:len(line) - len(line.lstrip())]
+                lines += [indent + part if part else part for part in texts[name].splitlines()]
+            else:
+                lines.append(line)
+        impl.__doc__ = "\n".join(lines)
+        return impl
+    return decorate
 
 
 def register(name: str, *, category: str, role: str, params: Iterable[Param],

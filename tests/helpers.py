@@ -42,3 +42,19 @@ def sphere(subdiv: int = 3) -> pymeshlab.MeshSet:
 def coords(ms) -> np.ndarray:
     """A copy of the current mesh's vertex coordinates."""
     return np.array(ms.current_mesh().vertex_matrix())
+
+
+def assert_refused_untouched(filter_function, params: dict, parameter: str, error=None, *,
+                             unstamped: bool = True):
+    """``filter_function(sphere(3), seed=0, **params)`` raises ``error`` (default any
+    NMFilterError) naming ``parameter``, and the MeshSet is as it was: one mesh, the same
+    coordinates and faces, and (``unstamped``) no ground truth."""
+    import nm_filters
+    ms = sphere(3)
+    before, faces = coords(ms), np.array(ms.current_mesh().face_matrix())
+    with pytest.raises(error or nm_filters.NMFilterError) as err:
+        filter_function(ms, seed=0, **params)
+    assert err.value.parameter == parameter
+    assert ms.mesh_number() == 1 and np.array_equal(coords(ms), before)
+    assert np.array_equal(ms.current_mesh().face_matrix(), faces)
+    assert not unstamped or nm_filters.ground_truth(ms) == {}

@@ -13,7 +13,7 @@ from nm_filters.kernels.scan_camera import focal_length
 from nm_filters.kernels.distances import boundary_edges, boundary_loop_count, point_surface_distance
 from nm_filters.kernels.geometry import bbox_diagonal, mean_edge_length, unique_edges
 
-from helpers import SAMPLE_MESHES, coords, load, sphere
+from helpers import SAMPLE_MESHES, assert_refused_untouched, coords, load, sphere
 from test_sensor import plane
 
 def scan(ms, distance, **kw):
@@ -325,13 +325,7 @@ def test_same_seed_same_bytes_and_the_clean_mesh_is_untouched():
     ({"model": "kinect_v2", "v2_axial_c0": -5.0}, "v2_axial_c0"),
 ])
 def test_bad_input_is_refused_with_the_meshset_unchanged(params, parameter):
-    ms = sphere(3)
-    before = coords(ms)
-    with pytest.raises(nm_filters.NMFilterError) as err:
-        nm_filters.generate_virtual_scan(ms, seed=0, **params)
-    assert err.value.parameter == parameter
-    assert ms.mesh_number() == 1 and np.array_equal(coords(ms), before)
-    assert nm_filters.ground_truth(ms) == {}
+    assert_refused_untouched(nm_filters.generate_virtual_scan, params, parameter)
 
 
 # ---------------------------------------------------------------- scripts and batches

@@ -10,7 +10,7 @@ import nm_filters
 from nm_filters.kernels import sensor_models
 from nm_filters.kernels.geometry import face_areas
 
-from helpers import SAMPLE_MESHES, coords, load, sphere
+from helpers import SAMPLE_MESHES, assert_refused_untouched, coords, load, sphere
 
 F_V1 = 585.0
 
@@ -279,12 +279,10 @@ def test_camera_at_look_at_point_is_refused():
     ({"v2_axial_c0": -5.0, "model": "kinect_v2"}, "v2_axial_c0"),
 ])
 def test_bad_parameters_are_refused(params, parameter):
-    ms = sphere(3)
-    before = coords(ms)
-    with pytest.raises(nm_filters.ParameterError) as err:
-        nm_filters.apply_coord_noise_depth_sensor(ms, seed=0, **params)
-    assert err.value.parameter == parameter
-    assert _unchanged(ms, before)
+    # unstamped=False: the kinect_v2 check runs after the normals are recomputed, which stamps
+    # the mesh (its ground truth is the identity; reported in issue 20)
+    assert_refused_untouched(nm_filters.apply_coord_noise_depth_sensor, params, parameter,
+                             nm_filters.ParameterError, unstamped=parameter != "v2_axial_c0")
 
 
 def test_vertices_behind_the_camera_are_refused():

@@ -22,8 +22,8 @@ from ..kernels.sensor_raster import unit_face_normals
 from ..kernels.geometry import bbox_diagonal, mean_edge_length
 from ..kernels.scan import MODELS, rigid_motion, scan_view
 from ..lazy import lazy_import
-from ..registry import GENERATED_MESHES, Choice, Float, Int, Point, Seed, Subset, register
-from .sensor import MODEL_CONSTANTS, VIEWPOINTS, check_cameras
+from ..registry import GENERATED_MESHES, Choice, Float, Int, Point, Seed, Subset, register, shared_text
+from .sensor import DEPTH_CAMERA_REFERENCES, MODEL_CONSTANTS, VIEWPOINTS, check_cameras
 
 spatial = lazy_import("scipy.spatial")                        # imported when a scan runs
 distances = lazy_import("nm_filters.kernels.distances")
@@ -144,6 +144,7 @@ def _checks():
           low=0.0, low_open=True),
     Seed(),
 ])
+@shared_text(DEPTH_CAMERA_REFERENCES=DEPTH_CAMERA_REFERENCES)
 def generate_virtual_scan(ms, *, rng, model, viewpoints, view_count, camera_position, look_at,
                           distance, resolution, aspect, field_of_view, scene_scale, working_distance,
                           output, grazing_limit, max_angle, flying_pixels, depth_jump,
@@ -212,12 +213,7 @@ def generate_virtual_scan(ms, *, rng, model, viewpoints, view_count, camera_posi
 
     References
     ----------
-    .. [1] C. V. Nguyen, S. Izadi, D. Lovell, "Modeling Kinect Sensor Noise for Improved 3D
-       Reconstruction and Tracking", 3DIMPVT 2012.
-    .. [2] P. Fankhauser et al., "Kinect v2 for Mobile Robot Navigation: Evaluation and
-       Modeling", ICAR 2015.
-    .. [3] K. Khoshelham, S. O. Elberink, "Accuracy and Resolution of Kinect Depth Data for
-       Indoor Mapping Applications", Sensors 12(2), 2012.
+    {DEPTH_CAMERA_REFERENCES}
     .. [4] A. Teichman, S. Miller, S. Thrun, "Unsupervised Intrinsic Calibration of Depth
        Sensors via SLAM" (CLAMS), RSS 2013; S. Choi, Q.-Y. Zhou, V. Koltun, "Robust
        Reconstruction of Indoor Scenes", CVPR 2015 (redwood-data.org simdepth).

@@ -25,7 +25,7 @@ from ..kernels.sensor_camera import (NAMED_VIEWPOINTS, camera_frame, incidence_c
                               viewpoint_position, winding_number)
 from ..kernels.geometry import bbox_diagonal
 from ..kernels.sensor_raster import visible_faces
-from ..registry import Bool, Choice, Float, Int, Levels, Point, Seed, Subset, register
+from ..registry import Bool, Choice, Float, Int, Levels, Point, Seed, Subset, register, shared_text
 
 __all__ = ["apply_coord_noise_depth_sensor", "compute_selection_occluded_vertices",
            "meshing_remove_occluded_faces"]
@@ -36,6 +36,14 @@ _AXES = ("front", "back", "left", "right", "top", "bottom")   # severity levels:
 _CORNERS = ("front_left_top", "front_right_top", "back_left_top", "back_right_top",
             "front_left_bottom", "front_right_bottom", "back_left_bottom", "back_right_bottom")
 _FOCAL_LENGTH = {"kinect_v1": 585.0, "kinect_v2": 365.0, "structured_light": 580.0}
+#: The papers of the depth-camera models, cited as [1]–[3] by every filter that uses them.
+DEPTH_CAMERA_REFERENCES = """\
+.. [1] C. V. Nguyen, S. Izadi, D. Lovell, "Modeling Kinect Sensor Noise for Improved 3D
+   Reconstruction and Tracking", 3DIMPVT 2012.
+.. [2] P. Fankhauser et al., "Kinect v2 for Mobile Robot Navigation: Evaluation and
+   Modeling", ICAR 2015.
+.. [3] K. Khoshelham, S. O. Elberink, "Accuracy and Resolution of Kinect Depth Data for
+   Indoor Mapping Applications", Sensors 12(2), 2012."""
 
 
 #: The constants of the depth-camera models, shared by every sensor filter (defaults: the
@@ -137,6 +145,7 @@ def check_cameras(name, positions, target, vertices, faces) -> None:
          "without it, so a vertex moves identically whether or not the others are selected."),
     Seed(),
 ])
+@shared_text(DEPTH_CAMERA_REFERENCES=DEPTH_CAMERA_REFERENCES)
 def apply_coord_noise_depth_sensor(ms, *, rng, model, viewpoint, camera_position, look_at, distance,
                                    scene_scale, working_distance, components, max_angle,
                                    focal_length, selected_only, **constants):
@@ -167,12 +176,7 @@ def apply_coord_noise_depth_sensor(ms, *, rng, model, viewpoint, camera_position
 
     References
     ----------
-    .. [1] C. V. Nguyen, S. Izadi, D. Lovell, "Modeling Kinect Sensor Noise for Improved 3D
-       Reconstruction and Tracking", 3DIMPVT 2012.
-    .. [2] P. Fankhauser et al., "Kinect v2 for Mobile Robot Navigation: Evaluation and
-       Modeling", ICAR 2015.
-    .. [3] K. Khoshelham, S. O. Elberink, "Accuracy and Resolution of Kinect Depth Data for
-       Indoor Mapping Applications", Sensors 12(2), 2012.
+    {DEPTH_CAMERA_REFERENCES}
 
     Examples
     --------
