@@ -2,7 +2,8 @@
 
 A meshlab script is a Python file of the project's ``meshlab_scripts/`` folder (or any
 path) defining a module-level ``PIPELINE``; it can be named without its folder
-(``load_pipeline("paper_table1")``). The pipeline model itself is
+(``load_pipeline("paper_table1")``). Installed, that folder is the package
+``nm_filters.meshlab_scripts`` (:data:`SCRIPTS_PACKAGE`), where the names are looked up. The pipeline model itself is
 :mod:`nm_filters.pipeline`, the ``.mlx`` format :mod:`nm_filters.mlx`.
 """
 
@@ -16,15 +17,29 @@ from .errors import NMFilterError
 from .mlx import load_mlx
 from .pipeline import Pipeline
 
-__all__ = ["load_pipeline", "script_path", "SCRIPTS_DIR"]
+__all__ = ["load_pipeline", "script_path", "SCRIPTS_DIR", "SCRIPTS_PACKAGE"]
 
-SCRIPTS_DIR = Path(__file__).resolve().parents[1] / "meshlab_scripts"
+#: The package of the meshlab scripts: the repository's top-level ``meshlab_scripts/`` folder,
+#: installed inside nm_filters (pyproject.toml maps it; nothing else is installed at the top).
+SCRIPTS_PACKAGE = "nm_filters.meshlab_scripts"
+
+
+def _scripts_dir() -> Path:
+    """The folder of :data:`SCRIPTS_PACKAGE`; in a source checkout used without installing
+    it (only on ``PYTHONPATH``), where that package does not exist, the folder itself."""
+    spec = importlib.util.find_spec(SCRIPTS_PACKAGE)
+    if spec is not None and spec.submodule_search_locations:
+        return Path(next(iter(spec.submodule_search_locations)))
+    return Path(__file__).resolve().parents[1] / "meshlab_scripts"
+
+
+SCRIPTS_DIR = _scripts_dir()
 
 
 def script_path(name_or_path) -> Path:
     """The file of a meshlab script given by path or by name (``paper_table1``).
 
-    Names are looked up in the project's ``meshlab_scripts/`` folder.
+    Names are looked up in the package of the scripts (:data:`SCRIPTS_PACKAGE`).
 
     Examples
     --------
@@ -37,7 +52,7 @@ def script_path(name_or_path) -> Path:
     candidate = SCRIPTS_DIR / f"{path.stem if path.suffix == '.py' else path.name}.py"
     if candidate.is_file():
         return candidate
-    available = sorted(p.stem for p in SCRIPTS_DIR.glob("*.py")) if SCRIPTS_DIR.is_dir() else []
+    available = sorted(p.stem for p in SCRIPTS_DIR.glob("[!_]*.py")) if SCRIPTS_DIR.is_dir() else []
     raise FileNotFoundError(f"no pipeline file or meshlab script {name_or_path!r}"
                             + (f"; scripts: {', '.join(available)}" if available else ""))
 
