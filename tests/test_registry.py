@@ -375,3 +375,12 @@ def test_only_a_generator_spreads_its_record_over_the_meshes_it_names(monkeypatc
     assert len(nm_filters.history(ms)) == 1
     ms.set_current_mesh(0)
     assert nm_filters.history(ms) == []
+
+
+@pytest.mark.parametrize("name", FILTERS)
+def test_parameter_help_carries_no_benchmark_figures(name):
+    """``describe`` shows what a parameter means; the measurements behind a default (ratios
+    such as 1.26×, series such as 5 / 9 / 18) belong in the docs the text points to."""
+    import re
+    for p in get_spec(name).params:
+        assert not re.search(r"\d×|\d+ / \d+ / \d", p.doc), (p.name, p.doc)

@@ -99,6 +99,7 @@ def _unchanged(unit):
 
 
 _NORMAL_ITERATIONS = "Normal filtering iterations."
+_WHY = "docs/denoising_and_metrics.md, 'How the defaults were chosen'"   # the measured figures
 _VERTEX_ITERATIONS = "Vertex update iterations (x_i += mean over incident faces of n (n·(c - x_i)))."
 
 
@@ -107,14 +108,12 @@ _VERTEX_ITERATIONS = "Vertex update iterations (x_i += mean over incident faces 
           "(the paper's σ_c is that mean distance; the authors' code defaults to 1.0).",
           low=0.0, low_open=True),
     Float("sigma_r", 0.45, "Range Gaussian width σ_r on normal differences ‖n_i − n_j‖ (the paper recommends "
-          "0.2–0.6; the authors' code defaults to 0.35). 2.0 / 0.45 did best across Gaussian noise of "
-          "0.2–0.7 ℓ and impulsive noise on CAD and smooth models (docs/denoising_and_metrics.md).",
+          "0.2–0.6; the authors' code defaults to 0.35; how 2.0 / 0.45 were chosen: " + _WHY + ").",
           low=0.0, low_open=True),
     Int("normal_iterations", None, _NORMAL_ITERATIONS + " None: round(50 η²), clamped to 2–30, η the mesh's "
-        "noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces (5 / 9 / 18 / 25 at Gaussian noise of "
-        "0.2 / 0.3 / 0.5 / 0.7 ℓ); the count used and η are in the history's info. The authors' code runs 20 "
-        "whatever the noise, which over-smooths smooth models at low noise and smooths too little at high "
-        "noise (docs/denoising_and_metrics.md).", low=0, allow_none=True),
+        "noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces; the count used and η are in the "
+        "history's info (the authors' code runs 20 whatever the noise; " + _WHY + ").",
+        low=0, allow_none=True),
     Int("vertex_iterations", 10, _VERTEX_ITERATIONS, low=0),
 ])
 def apply_coord_denoise_bilateral_normal(ms, *, sigma_s, sigma_r, normal_iterations, vertex_iterations):
@@ -150,14 +149,10 @@ def apply_coord_denoise_bilateral_normal(ms, *, sigma_s, sigma_r, normal_iterati
           "of edge-adjacent faces.", low=0.0, low_open=True),
     Float("sigma_s", 1.0, "Spatial Gaussian width, × the mean centroid distance of edge-adjacent faces "
           "(measured once, on the input mesh: the spatial kernel is kept through the rounds).", low=0.0, low_open=True),
-    Float("sigma_r", 0.6, "Range Gaussian width on guidance-normal differences (the authors' code: 0.35). "
-          "0.6 with 3 vertex iterations per round brings fertility at 0.2–0.3 ℓ and impulsive noise from "
-          "1.26–1.34× pymeshlab's best error to 1.00–1.05× and keeps every CAD case at most 0.80× of it, where "
-          "0.35 / 10 gave 0.28–0.75× (docs/denoising_and_metrics.md).", low=0.0, low_open=True),
+    Float("sigma_r", 0.6, "Range Gaussian width on guidance-normal differences (the authors' code: 0.35; 0.6 "
+          "goes with 3 vertex iterations per round, " + _WHY + ").", low=0.0, low_open=True),
     Int("normal_iterations", 10, "Rounds of one guided normal filtering step followed by the vertex update "
-        "(the authors' code: 20). With the other defaults, 20 lower the angle error at 0.7 ℓ noise on CAD "
-        "models by 0.4–0.9° but raise it at 0.2–0.3 ℓ by 0.6–1.3° (fertility at 0.2 ℓ to 1.10× pymeshlab's "
-        "best) and take about 1.5× the time (docs/denoising_and_metrics.md).", low=0),
+        "(the authors' code: 20; " + _WHY + ").", low=0),
     Int("vertex_iterations", 3, _VERTEX_ITERATIONS + " Per round (the authors' code: 10; 3 goes with "
         "sigma_r 0.6, see there).", low=0),
 ])
@@ -201,14 +196,10 @@ def apply_coord_denoise_guided_normal(ms, *, radius, sigma_s, sigma_r, normal_it
           "the others (n_i·n_j − T)²; larger keeps sharper features (and more noise).",
           low=0.0, high=1.0, high_open=True),
     Int("normal_iterations", None, _NORMAL_ITERATIONS + " The paper's n1. None: round(40 η²), clamped to 2–30, "
-        "η the mesh's noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces (4 / 7 / 14 / 20 at "
-        "Gaussian noise of 0.2 / 0.3 / 0.5 / 0.7 ℓ); the count used and η are in the history's info.",
-        low=0, allow_none=True),
-    Int("vertex_iterations", 10, _VERTEX_ITERATIONS + " The paper's n2. The authors' reference code "
-        "(GuidedDenoising) defaults to T 0.5, n1 20, n2 50; T 0.3 with n1 from the noise level and n2 10 did "
-        "better across Gaussian noise of 0.2–0.7 ℓ and impulsive noise on CAD and smooth models (more "
-        "iterations flatten thin features such as trim-star's spikes and the detail of smooth models at "
-        "low noise, docs/denoising_and_metrics.md).", low=0),
+        "η the mesh's noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces; the count used and η "
+        "are in the history's info.", low=0, allow_none=True),
+    Int("vertex_iterations", 10, _VERTEX_ITERATIONS + " The paper's n2 (the authors' reference code, "
+        "GuidedDenoising: T 0.5, n1 20, n2 50; why T 0.3 and n2 10: " + _WHY + ").", low=0),
 ])
 def apply_coord_denoise_feature_preserving(ms, *, threshold, normal_iterations, vertex_iterations):
     """Fast and effective feature-preserving mesh denoising (Sun et al. 2007).
