@@ -1,7 +1,8 @@
 """The MeshSet glue: the one module that reads arrays from, and writes results into,
 the current mesh of a ``pymeshlab.MeshSet``.
 
-pymeshlab has no setters; this module knows the paths that work (see DESIGN.md):
+pymeshlab has no setters; this module knows the paths that work (docs/pymeshlab.md has
+them with the traps to avoid, docs/performance.md their timings):
 
 * coordinates are written with ``compute_coord_linear_morphing`` towards a temporary
   point cloud at 100 %, which keeps the mesh id, label, selection, colours, textures and

@@ -78,3 +78,19 @@ def test_document_runs_verbatim_in_an_empty_folder(document, tmp_path, monkeypat
     capsys.readouterr()
     assert ran and sorted(p.name for p in tmp_path.iterdir()) == LEFT_BEHIND[document]
 
+
+
+def test_the_developer_guide_stays_a_guide():
+    """At most 240 lines (measurements live in docs/performance.md, pymeshlab's facts in
+    docs/pymeshlab.md), and every page it links to exists."""
+    guide = (ROOT / "docs" / "developer.md").read_text(encoding="utf-8")
+    assert len(guide.splitlines()) <= 240
+    links = re.findall(r"\]\(([\w./-]+\.md)\)", guide)
+    assert {"performance.md", "pymeshlab.md", "severity.md"} <= set(links)
+    assert [link for link in links if not (ROOT / "docs" / link).is_file()] == []
+
+
+def test_the_code_points_at_no_document_outside_the_repository():
+    """Docstrings name pages of docs/, not a DESIGN.md that only the authors' machine holds."""
+    assert [str(p.relative_to(ROOT)) for p in (ROOT / "nm_filters").rglob("*.py")
+            if "DESIGN.md" in p.read_text(encoding="utf-8")] == []
