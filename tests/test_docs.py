@@ -94,3 +94,32 @@ def test_the_code_points_at_no_document_outside_the_repository():
     """Docstrings name pages of docs/, not a DESIGN.md that only the authors' machine holds."""
     assert [str(p.relative_to(ROOT)) for p in (ROOT / "nm_filters").rglob("*.py")
             if "DESIGN.md" in p.read_text(encoding="utf-8")] == []
+
+
+def test_the_type_stub_is_fresh():
+    """nm_filters/__init__.pyi is what docs/generate_stub.py makes from today's registry."""
+    import subprocess
+    import sys
+    result = subprocess.run([sys.executable, str(ROOT / "docs" / "generate_stub.py"), "--check"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+
+
+def test_the_type_stub_declares_every_public_name_and_each_filters_signature():
+    import ast
+    import inspect
+
+    import nm_filters
+    tree = ast.parse((ROOT / "nm_filters" / "__init__.pyi").read_text(encoding="utf-8"))
+    declared = {alias.asname for node in tree.body if isinstance(node, ast.ImportFrom) for alias in node.names}
+    functions = {node.name: node for node in tree.body if isinstance(node, ast.FunctionDef)}
+    assert set(nm_filters.__all__) <= declared | set(functions)
+    assert set(functions) == set(nm_filters.list_filters())
+    for name, node in functions.items():
+        real = inspect.signature(getattr(nm_filters, name)).parameters
+        stub = [a.arg for a in node.args.posonlyargs + node.args.kwonlyargs]
+        assert stub == list(real), name
+        defaults = [ast.literal_eval(d) for d in node.args.kw_defaults]
+        assert defaults == [list(p.default) if isinstance(p.default, tuple) else p.default
+                            for p in list(real.values())[1:]], name
+        assert ast.get_docstring(node) == nm_filters.filter_info(name)["summary"]

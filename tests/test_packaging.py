@@ -44,7 +44,8 @@ def test_the_installed_wheel_ships_the_scripts_inside_nm_filters_and_finds_them(
         == {"nm_filters"}                                 # no second top-level package
     tree = {str(p.relative_to(ROOT)) for p in (ROOT / "nm_filters").rglob("*.py")}
     tree |= {"nm_filters/meshlab_scripts/" + p.name for p in (ROOT / "meshlab_scripts").glob("*.py")}
-    assert tree - set(names) == set()                    # every module, every script (pyproject's list)
+    tree |= {"nm_filters/__init__.pyi", "nm_filters/py.typed"}
+    assert tree - set(names) == set()                    # every module, script and the stub
 
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True, env=env)
