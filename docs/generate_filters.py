@@ -52,16 +52,21 @@ def render() -> str:
     return "\n".join(lines)
 
 
-def main(argv: list[str]) -> int:
-    text = render()
+def write_or_check(target: Path, text: str, argv: list[str]) -> int:
+    """Write ``text`` to the generated file ``target``; with ``--check`` in ``argv`` only say
+    (exit status 1) whether the file is stale. Shared by the docs' generators."""
     if "--check" in argv:
-        if not TARGET.exists() or TARGET.read_text(encoding="utf-8") != text:
-            print(f"{TARGET} is stale: run python docs/generate_filters.py", file=sys.stderr)
+        if not target.exists() or target.read_text(encoding="utf-8") != text:
+            print(f"{target} is stale: run python docs/{Path(sys.argv[0]).name}", file=sys.stderr)
             return 1
         return 0
-    TARGET.write_text(text, encoding="utf-8")
-    print(f"wrote {TARGET}")
+    target.write_text(text, encoding="utf-8")
+    print(f"wrote {target}")
     return 0
+
+
+def main(argv: list[str]) -> int:
+    return write_or_check(TARGET, render(), argv)
 
 
 if __name__ == "__main__":

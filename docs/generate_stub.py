@@ -81,15 +81,8 @@ def render() -> str:
 
 
 def main(argv: list[str]) -> int:
-    text = render()
-    if "--check" in argv:
-        if not TARGET.exists() or TARGET.read_text(encoding="utf-8") != text:
-            print(f"{TARGET} is stale: run python docs/generate_stub.py", file=sys.stderr)
-            return 1
-        return 0
-    TARGET.write_text(text, encoding="utf-8")
-    print(f"wrote {TARGET}")
-    return 0
+    from generate_filters import write_or_check   # beside this script (run as a script)
+    return write_or_check(TARGET, render(), argv)
 
 
 if __name__ == "__main__":
