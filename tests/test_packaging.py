@@ -20,6 +20,17 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _build_isolation() -> list[str]:
+    """pip's build flags: the installed setuptools when it can build a wheel itself (70.1 and
+    later have bdist_wheel, older ones with the wheel package), which needs no network; else
+    pip's isolated build, which fetches setuptools."""
+    import importlib.util
+
+    import setuptools
+    version = tuple(int(part) for part in setuptools.__version__.split(".")[:2] if part.isdigit())
+    return ["--no-build-isolation"] if version >= (70, 1) or importlib.util.find_spec("wheel") else []
+
+
 def _environment() -> dict:
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
     env["PIP_DISABLE_PIP_VERSION_CHECK"] = "1"
@@ -36,7 +47,7 @@ def test_the_installed_wheel_ships_the_scripts_inside_nm_filters_and_finds_them(
         copy(ROOT / name, source / name, **({"ignore": shutil.ignore_patterns("__pycache__")}
                                             if (ROOT / name).is_dir() else {}))
     wheels = tmp_path / "wheels"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", str(source), "--no-deps",
+    subprocess.run([sys.executable, "-m", "pip", "wheel", str(source), "--no-deps", *_build_isolation(),
                     "-q", "-w", str(wheels)], check=True, capture_output=True, text=True, env=env, cwd=tmp_path)
     wheel = next(wheels.glob("nm_filters-*.whl"))
     names = zipfile.ZipFile(wheel).namelist()
@@ -48,9 +59,11 @@ def test_the_installed_wheel_ships_the_scripts_inside_nm_filters_and_finds_them(
     assert tree - set(names) == set()                    # every module, script and the stub
 
     venv = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True, env=env)
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", "--without-pip", str(venv)],
+                   check=True, env=env)
     python = venv / "bin" / "python"
-    subprocess.run([str(python), "-m", "pip", "install", "--no-deps", "--no-index", "-q", str(wheel)],
+    subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "--no-index",
+                    "-q", str(wheel)],
                    check=True, capture_output=True, text=True, env=env, cwd=tmp_path)
     work = tmp_path / "elsewhere"
     (work / "in").mkdir(parents=True)
