@@ -53,8 +53,8 @@ def render() -> str:
 
 
 def write_or_check(target: Path, text: str, argv: list[str]) -> int:
-    """Write ``text`` to ``target``, or with ``--check`` in ``argv`` exit 1 when it differs
-    (each docs/generate_*.py script ends here)."""
+    """Write ``text`` to the generated file ``target``; with ``--check`` in ``argv`` only say
+    (exit status 1) whether the file is stale. Shared by the docs' generators."""
     if "--check" in argv:
         if not target.exists() or target.read_text(encoding="utf-8") != text:
             print(f"{target} is stale: run python docs/{Path(sys.argv[0]).name}", file=sys.stderr)
