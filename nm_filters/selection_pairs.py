@@ -44,7 +44,7 @@ def _remove(mesh, element: str, mask: np.ndarray) -> dict:
 
 
 def register_pair(choose: Callable, select: str, remove: str, *, element: str, category: str,
-                  params: Iterable[Param], select_doc: str, remove_doc: str,
+                  params: Iterable[Param], levels: dict, select_doc: str, remove_doc: str,
                   requires_faces: bool = True, checks: Iterable[Callable] = (),
                   clear_vertex_selection: bool = True, record_removed: bool = True):
     """Register the selection filter ``select`` and its removal twin ``remove``, both made
@@ -55,8 +55,9 @@ def register_pair(choose: Callable, select: str, remove: str, *, element: str, c
     choose : callable
         ``choose(mesh, filter_name, **params) -> (mask, info)``, on a target ``mesh``
         (:mod:`nm_filters.targets`): validates (naming ``filter_name`` in its errors), draws,
-        and returns the boolean mask of the chosen vertices or faces and the facts to record. It may write only
-        what the selection filter writes anyway (the face selection, for example).
+        and returns the boolean mask of the chosen vertices or faces and the facts to record.
+        It may write only what the selection filter writes anyway (the face selection, for
+        example).
     select, remove : str
         The two filter names (``compute_selection_*``, ``meshing_remove_*``).
     element : {'vertex', 'face'}
@@ -66,6 +67,9 @@ def register_pair(choose: Callable, select: str, remove: str, *, element: str, c
     params : iterable of Param
         Shared by both filters; a random pair declares :func:`~nm_filters.registry.Seed`
         and ``choose`` receives ``rng``.
+    levels : dict
+        The removal's five severity levels (:func:`~nm_filters.registry.Levels`); the
+        selection (role ``selection``) has none, the removal has role ``removal``.
     select_doc, remove_doc : str
         The docstrings of the two filters (the registry adds their Parameters section).
     requires_faces, checks
@@ -84,12 +88,12 @@ def register_pair(choose: Callable, select: str, remove: str, *, element: str, c
 
     Examples
     --------
-    >>> from nm_filters.registry import Seed
+    >>> from nm_filters.registry import Levels, Seed
     >>> def _every_face(mesh, filter_name, *, rng):
     ...     return np.ones(mesh.counts()[1], dtype=bool), {}
     >>> select, remove = register_pair(
     ...     _every_face, "compute_selection_example_faces", "meshing_remove_example_faces",
-    ...     element="face", category="example", params=[Seed()],
+    ...     element="face", category="example", params=[Seed()], levels=Levels(),
     ...     select_doc="Select every face (an example).", remove_doc="Remove every face (an example).")
     """
     if element not in ELEMENTS:
@@ -110,9 +114,10 @@ def register_pair(choose: Callable, select: str, remove: str, *, element: str, c
         return info
 
     public = []
-    for name, impl, doc in ((select, select_impl, select_doc), (remove, remove_impl, remove_doc)):
+    for name, impl, doc, role, table in ((select, select_impl, select_doc, "selection", None),
+                                         (remove, remove_impl, remove_doc, "removal", levels)):
         impl.__doc__ = doc
         impl.__module__ = choose.__module__
-        public.append(register_on_target(name, category=category, params=params,
+        public.append(register_on_target(name, category=category, role=role, params=params, levels=table,
                                          requires_faces=requires_faces, checks=checks)(impl))
     return tuple(public)

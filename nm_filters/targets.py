@@ -139,7 +139,7 @@ def register_on_target(name: str, **declaration) -> Callable:
     Examples
     --------
     >>> from nm_filters.registry import Float
-    >>> @register_on_target("apply_coord_example_nothing", category="example",
+    >>> @register_on_target("apply_coord_example_nothing", category="example", role="selection",
     ...                     params=[Float("amount", 0.0, "Unused.")])
     ... def _nothing(mesh, *, amount):
     ...     '''Do nothing (an example).'''

@@ -1,9 +1,12 @@
-"""The code blocks of README.md, docs/quickstart.md and docs/on_the_fly.md run as written in an empty folder.
+"""The code blocks of README.md, docs/quickstart.md, docs/meshlabserver.md and docs/on_the_fly.md run
+as written in an empty folder.
 
 Each document runs in its own fresh temporary folder, its blocks in order: the ``python``
-blocks as one session (one namespace), each line of a ``bash`` block as a command. An
-``nm-filters ...`` command runs in this process through :func:`nm_filters.cli.main` (the
-console script calls the same function) and must exit with 0. Installation lines and the
+blocks as one session (one namespace), each line of a ``bash`` block as a command, and an
+``xml`` block whose first line is ``<!-- save as NAME -->`` is written to NAME. An
+``nm-filters ...`` (``nm-meshlabserver ...``) command runs in this process through
+:func:`nm_filters.cli.main` (:func:`nm_filters.meshlabserver.main`; the console scripts call the
+same functions) and must exit with 0. Installation lines and the
 commands other tests run already are not repeated here, each for the reason in
 :data:`NOT_RUN_HERE`.
 """
@@ -16,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from nm_filters import meshlabserver
 from nm_filters.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,7 +35,11 @@ LEFT_BEHIND = {
     "docs/quickstart.md": ["bunny_noisy.ply", "in.obj", "out.ply", "out.ply.json", "out.ply.npz"],
     "docs/on_the_fly.md": ["holed.ply"],
     "docs/site/index.md": [],  # the site's home page: its block only computes
+    "docs/meshlabserver.md": ["bunny.obj", "bunny_clean.ply", "bunny_noisy.ply", "clean.mlx",
+                              "clean_and_noise.mlx", "cleaned", "log.txt"],
 }
+COMMANDS = {"nm-filters": main, "nm-meshlabserver": meshlabserver.main}
+_SAVE_AS = re.compile(r"^<!-- save as (\S+) -->\n")
 _BLOCK = re.compile(r"^```(\w+)\n(.*?)^```", re.S | re.M)
 
 
@@ -75,9 +83,65 @@ def test_document_runs_verbatim_in_an_empty_folder(document, tmp_path, monkeypat
             for words in shell_commands(code):
                 if _reason_not_run(words):
                     continue
-                assert words[0] == "nm-filters", f"{document}: no way to run {words} here"
-                assert main(words[1:]) == 0, f"{document}: {shlex.join(words)} failed"
+                assert words[0] in COMMANDS, f"{document}: no way to run {words} here"
+                assert COMMANDS[words[0]](words[1:]) == 0, f"{document}: {shlex.join(words)} failed"
                 ran += 1
+        elif lang == "xml" and _SAVE_AS.match(code):
+            (tmp_path / _SAVE_AS.match(code).group(1)).write_text(code[_SAVE_AS.match(code).end():],
+                                                                  encoding="utf-8")
     capsys.readouterr()
     assert ran and sorted(p.name for p in tmp_path.iterdir()) == LEFT_BEHIND[document]
 
+
+
+def test_old_filter_table_of_meshlabserver_page_is_up_to_date():
+    import subprocess
+    import sys
+    result = subprocess.run([sys.executable, str(ROOT / "docs" / "generate_legacy.py"), "--check"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+
+
+def test_the_developer_guide_stays_a_guide():
+    """At most 240 lines (measurements live in docs/performance.md, pymeshlab's facts in
+    docs/pymeshlab.md), and every page it links to exists."""
+    guide = (ROOT / "docs" / "developer.md").read_text(encoding="utf-8")
+    assert len(guide.splitlines()) <= 240
+    links = re.findall(r"\]\(([\w./-]+\.md)\)", guide)
+    assert {"performance.md", "pymeshlab.md", "severity.md"} <= set(links)
+    assert [link for link in links if not (ROOT / "docs" / link).is_file()] == []
+
+
+def test_the_code_points_at_no_document_outside_the_repository():
+    """Docstrings name pages of docs/, not a DESIGN.md that only the authors' machine holds."""
+    assert [str(p.relative_to(ROOT)) for p in (ROOT / "nm_filters").rglob("*.py")
+            if "DESIGN.md" in p.read_text(encoding="utf-8")] == []
+
+
+def test_the_type_stub_is_fresh():
+    """nm_filters/__init__.pyi is what docs/generate_stub.py makes from today's registry."""
+    import subprocess
+    import sys
+    result = subprocess.run([sys.executable, str(ROOT / "docs" / "generate_stub.py"), "--check"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+
+
+def test_the_type_stub_declares_every_public_name_and_each_filters_signature():
+    import ast
+    import inspect
+
+    import nm_filters
+    tree = ast.parse((ROOT / "nm_filters" / "__init__.pyi").read_text(encoding="utf-8"))
+    declared = {alias.asname for node in tree.body if isinstance(node, ast.ImportFrom) for alias in node.names}
+    functions = {node.name: node for node in tree.body if isinstance(node, ast.FunctionDef)}
+    assert set(nm_filters.__all__) <= declared | set(functions)
+    assert set(functions) == set(nm_filters.list_filters())
+    for name, node in functions.items():
+        real = inspect.signature(getattr(nm_filters, name)).parameters
+        stub = [a.arg for a in node.args.posonlyargs + node.args.kwonlyargs]
+        assert stub == list(real), name
+        defaults = [ast.literal_eval(d) for d in node.args.kw_defaults]
+        assert defaults == [list(p.default) if isinstance(p.default, tuple) else p.default
+                            for p in list(real.values())[1:]], name
+        assert ast.get_docstring(node) == nm_filters.filter_info(name)["summary"]

@@ -40,9 +40,28 @@ def _prepare(ms):
     return vertices, faces, geometry, pairs, unit
 
 
-def _finish(ms, name, vertices, faces, normals, vertex_iterations, unit):
-    moved = kd.update_vertices(vertices, faces, normals, iterations=vertex_iterations)
-    return _write(ms, name, vertices, moved, unit)
+def _denoise(ms, name, move):
+    """The denoisers' common run: the current mesh's arrays, face geometry, edge-adjacent face
+    pairs and unit length (:func:`_prepare`); a mesh whose faces are all degenerate is left
+    unchanged; else ``move(vertices, faces, geometry, pairs, unit) -> (moved, facts)`` and the
+    moved vertices are checked and written. Returns the facts for the history."""
+    vertices, faces, geometry, pairs, unit = _prepare(ms)
+    if not unit > 0:
+        return _unchanged(unit)
+    moved, facts = move(vertices, faces, geometry, pairs, unit)
+    return facts | _write(ms, name, vertices, moved, unit)
+
+
+def _normal_filtering(per_squared_level, normal_iterations, vertex_iterations, filter_normals):
+    """The ``move`` of a one-pass normal filter: the normal iterations (from the noise level
+    when None, :func:`_normal_iterations`), the face normals filtered over the faces sharing a
+    vertex by ``filter_normals(geometry, adjacency, iterations, unit)``, then the vertex update."""
+    def move(vertices, faces, geometry, pairs, unit):
+        iterations, used = _normal_iterations(normal_iterations, geometry, pairs, per_squared_level)
+        adjacency = kd.vertex_ring_adjacency(faces, len(vertices))
+        normals = filter_normals(geometry, adjacency, iterations, unit)
+        return kd.update_vertices(vertices, faces, normals, iterations=vertex_iterations), used
+    return move
 
 
 # The normal iterations the noise level may ask for: at least 2 (at Gaussian noise of 0.1 ℓ
@@ -80,22 +99,21 @@ def _unchanged(unit):
 
 
 _NORMAL_ITERATIONS = "Normal filtering iterations."
+_WHY = "docs/denoising_and_metrics.md, 'How the defaults were chosen'"   # the measured figures
 _VERTEX_ITERATIONS = "Vertex update iterations (x_i += mean over incident faces of n (n·(c - x_i)))."
 
 
-@register("apply_coord_denoise_bilateral_normal", category="denoise", requires_faces=True, params=[
+@register("apply_coord_denoise_bilateral_normal", category="denoise", role="denoiser", requires_faces=True, params=[
     Float("sigma_s", 2.0, "Spatial Gaussian width σ_s, × the mean centroid distance of edge-adjacent faces "
           "(the paper's σ_c is that mean distance; the authors' code defaults to 1.0).",
           low=0.0, low_open=True),
     Float("sigma_r", 0.45, "Range Gaussian width σ_r on normal differences ‖n_i − n_j‖ (the paper recommends "
-          "0.2–0.6; the authors' code defaults to 0.35). 2.0 / 0.45 did best across Gaussian noise of "
-          "0.2–0.7 ℓ and impulsive noise on CAD and smooth models (docs/denoising_and_metrics.md).",
+          "0.2–0.6; the authors' code defaults to 0.35; how 2.0 / 0.45 were chosen: " + _WHY + ").",
           low=0.0, low_open=True),
     Int("normal_iterations", None, _NORMAL_ITERATIONS + " None: round(50 η²), clamped to 2–30, η the mesh's "
-        "noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces (5 / 9 / 18 / 25 at Gaussian noise of "
-        "0.2 / 0.3 / 0.5 / 0.7 ℓ); the count used and η are in the history's info. The authors' code runs 20 "
-        "whatever the noise, which over-smooths smooth models at low noise and smooths too little at high "
-        "noise (docs/denoising_and_metrics.md).", low=0, allow_none=True),
+        "noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces; the count used and η are in the "
+        "history's info (the authors' code runs 20 whatever the noise; " + _WHY + ").",
+        low=0, allow_none=True),
     Int("vertex_iterations", 10, _VERTEX_ITERATIONS, low=0),
 ])
 def apply_coord_denoise_bilateral_normal(ms, *, sigma_s, sigma_r, normal_iterations, vertex_iterations):
@@ -118,31 +136,23 @@ def apply_coord_denoise_bilateral_normal(ms, *, sigma_s, sigma_r, normal_iterati
     >>> ms = nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=0)
     >>> ms = nm_filters.apply_coord_denoise_bilateral_normal(ms)
     """
-    vertices, faces, geometry, pairs, unit = _prepare(ms)
-    if not unit > 0:
-        return _unchanged(unit)
-    normal_iterations, used = _normal_iterations(normal_iterations, geometry, pairs, 50.0)
-    adjacency = kd.vertex_ring_adjacency(faces, len(vertices))
-    normals = kd.bilateral_normals(geometry, adjacency, sigma_s=sigma_s * unit, sigma_r=sigma_r,
-                                   iterations=normal_iterations)
-    return used | _finish(ms, "apply_coord_denoise_bilateral_normal", vertices, faces, normals,
-                          vertex_iterations, unit)
+    def bilateral(geometry, adjacency, iterations, unit):
+        return kd.bilateral_normals(geometry, adjacency, sigma_s=sigma_s * unit, sigma_r=sigma_r,
+                                    iterations=iterations)
+    return _denoise(ms, "apply_coord_denoise_bilateral_normal",
+                    _normal_filtering(50.0, normal_iterations, vertex_iterations, bilateral))
 
 
-@register("apply_coord_denoise_guided_normal", category="denoise", requires_faces=True, params=[
+@register("apply_coord_denoise_guided_normal", category="denoise", role="denoiser", requires_faces=True, params=[
     Float("radius", 2.0, "Filtering neighbourhood: the faces reached through face rings (faces sharing a "
           "vertex) without leaving a ball of this radius around the centroid, × the mean centroid distance "
           "of edge-adjacent faces.", low=0.0, low_open=True),
     Float("sigma_s", 1.0, "Spatial Gaussian width, × the mean centroid distance of edge-adjacent faces "
           "(measured once, on the input mesh: the spatial kernel is kept through the rounds).", low=0.0, low_open=True),
-    Float("sigma_r", 0.6, "Range Gaussian width on guidance-normal differences (the authors' code: 0.35). "
-          "0.6 with 3 vertex iterations per round brings fertility at 0.2–0.3 ℓ and impulsive noise from "
-          "1.26–1.34× pymeshlab's best error to 1.00–1.05× and keeps every CAD case at most 0.80× of it, where "
-          "0.35 / 10 gave 0.28–0.75× (docs/denoising_and_metrics.md).", low=0.0, low_open=True),
+    Float("sigma_r", 0.6, "Range Gaussian width on guidance-normal differences (the authors' code: 0.35; 0.6 "
+          "goes with 3 vertex iterations per round, " + _WHY + ").", low=0.0, low_open=True),
     Int("normal_iterations", 10, "Rounds of one guided normal filtering step followed by the vertex update "
-        "(the authors' code: 20). With the other defaults, 20 lower the angle error at 0.7 ℓ noise on CAD "
-        "models by 0.4–0.9° but raise it at 0.2–0.3 ℓ by 0.6–1.3° (fertility at 0.2 ℓ to 1.10× pymeshlab's "
-        "best) and take about 1.5× the time (docs/denoising_and_metrics.md).", low=0),
+        "(the authors' code: 20; " + _WHY + ").", low=0),
     Int("vertex_iterations", 3, _VERTEX_ITERATIONS + " Per round (the authors' code: 10; 3 goes with "
         "sigma_r 0.6, see there).", low=0),
 ])
@@ -174,27 +184,22 @@ def apply_coord_denoise_guided_normal(ms, *, radius, sigma_s, sigma_r, normal_it
     >>> ms = nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=0)
     >>> ms = nm_filters.apply_coord_denoise_guided_normal(ms, normal_iterations=5)
     """
-    vertices, faces, geometry, pairs, unit = _prepare(ms)
-    if not unit > 0:
-        return _unchanged(unit)
-    moved = kd.guided_denoise(vertices, faces, geometry, pairs, unit=unit, radius=radius, sigma_s=sigma_s,
-                              sigma_r=sigma_r, iterations=normal_iterations, vertex_iterations=vertex_iterations)
-    return _write(ms, "apply_coord_denoise_guided_normal", vertices, moved, unit)
+    def guided(vertices, faces, geometry, pairs, unit):
+        return kd.guided_denoise(vertices, faces, geometry, pairs, unit=unit, radius=radius, sigma_s=sigma_s,
+                                 sigma_r=sigma_r, iterations=normal_iterations,
+                                 vertex_iterations=vertex_iterations), {}
+    return _denoise(ms, "apply_coord_denoise_guided_normal", guided)
 
 
-@register("apply_coord_denoise_feature_preserving", category="denoise", requires_faces=True, params=[
+@register("apply_coord_denoise_feature_preserving", category="denoise", role="denoiser", requires_faces=True, params=[
     Float("threshold", 0.3, "The paper's T on n_i·n_j: neighbours with a smaller dot product get no weight, "
           "the others (n_i·n_j − T)²; larger keeps sharper features (and more noise).",
           low=0.0, high=1.0, high_open=True),
     Int("normal_iterations", None, _NORMAL_ITERATIONS + " The paper's n1. None: round(40 η²), clamped to 2–30, "
-        "η the mesh's noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces (4 / 7 / 14 / 20 at "
-        "Gaussian noise of 0.2 / 0.3 / 0.5 / 0.7 ℓ); the count used and η are in the history's info.",
-        low=0, allow_none=True),
-    Int("vertex_iterations", 10, _VERTEX_ITERATIONS + " The paper's n2. The authors' reference code "
-        "(GuidedDenoising) defaults to T 0.5, n1 20, n2 50; T 0.3 with n1 from the noise level and n2 10 did "
-        "better across Gaussian noise of 0.2–0.7 ℓ and impulsive noise on CAD and smooth models (more "
-        "iterations flatten thin features such as trim-star's spikes and the detail of smooth models at "
-        "low noise, docs/denoising_and_metrics.md).", low=0),
+        "η the mesh's noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces; the count used and η "
+        "are in the history's info.", low=0, allow_none=True),
+    Int("vertex_iterations", 10, _VERTEX_ITERATIONS + " The paper's n2 (the authors' reference code, "
+        "GuidedDenoising: T 0.5, n1 20, n2 50; why T 0.3 and n2 10: " + _WHY + ").", low=0),
 ])
 def apply_coord_denoise_feature_preserving(ms, *, threshold, normal_iterations, vertex_iterations):
     """Fast and effective feature-preserving mesh denoising (Sun et al. 2007).
@@ -216,12 +221,7 @@ def apply_coord_denoise_feature_preserving(ms, *, threshold, normal_iterations, 
     >>> ms = nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=0)
     >>> ms = nm_filters.apply_coord_denoise_feature_preserving(ms)
     """
-    vertices, faces, geometry, pairs, unit = _prepare(ms)
-    if not unit > 0:
-        return _unchanged(unit)
-    normal_iterations, used = _normal_iterations(normal_iterations, geometry, pairs, 40.0)
-    adjacency = kd.vertex_ring_adjacency(faces, len(vertices))
-    normals = kd.feature_preserving_normals(geometry, adjacency, threshold=threshold,
-                                            iterations=normal_iterations)
-    return used | _finish(ms, "apply_coord_denoise_feature_preserving", vertices, faces, normals,
-                          vertex_iterations, unit)
+    def feature_preserving(geometry, adjacency, iterations, unit):
+        return kd.feature_preserving_normals(geometry, adjacency, threshold=threshold, iterations=iterations)
+    return _denoise(ms, "apply_coord_denoise_feature_preserving",
+                    _normal_filtering(40.0, normal_iterations, vertex_iterations, feature_preserving))

@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import MeshError
 from ..kernels.node import DISTRIBUTIONS, sample
 from ..kernels.geometry import random_unit_vectors
-from ..registry import Bool, Choice, Float, Seed
+from ..registry import Bool, Choice, Float, Levels, Seed
 from ..targets import register_on_target
 from ..units import unit_param
 
@@ -121,15 +121,16 @@ def _make_distribution_filter(dist):
     core.__doc__ = _DISTRIBUTION_DOC.format(
         title=dist.title, names=", ".join(p[0] for p in dist.params), name=name,
         arguments=", ".join(f"{p}={d!r}" for p, d, *_ in dist.params))
-    return register_on_target(name, category="node", params=params + _common_params(),
-                              checks=checks)(core)
+    return register_on_target(name, category="node", role="noise", params=params + _common_params(),
+                              levels=Levels(**dist.levels), checks=checks)(core)
 
 
 for _dist in DISTRIBUTIONS.values():
     globals()[f"apply_coord_noise_{_dist.name}"] = _make_distribution_filter(_dist)
 
 
-@register_on_target("apply_coord_noise_impulsive", category="node", params=[
+@register_on_target("apply_coord_noise_impulsive", category="node", role="noise",
+                    levels=Levels(fraction=[0.1, 0.15, 0.2, 0.25, 0.3], sigma=[0.5, 0.6667, 1.0, 1.2, 1.667]), params=[
     Float("sigma", 0.2, "Standard deviation of the impulses, in units of `unit`.", low=0.0, low_open=True),
     Float("fraction", 0.2, "Fraction of the (selected) vertices that move, chosen without replacement.",
           low=0.0, high=1.0),

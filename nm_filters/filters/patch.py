@@ -23,7 +23,7 @@ from ..errors import ParameterError
 from ..kernels.patch import CLASS_NAMES, DEFAULT_THRESHOLDS, classify_eigenvalues, grow_face_mask, \
     nvt_eigenvalues
 from ..records import register_ground_truth
-from ..registry import Choice, Float, Int, Seed, Subset
+from ..registry import Choice, Float, Int, Levels, Seed, Subset
 from ..selection_pairs import register_pair
 from ..targets import register_on_target
 from ..units import unit_param
@@ -89,8 +89,8 @@ def _grown(mesh, seeds, grow_rings, grow_mode):
     return mesh.grow_faces_by_vertex(seeds, grow_rings)
 
 
-@register_on_target("compute_scalar_nvt_class_per_face", category="patch", requires_faces=True,
-                    params=_tensor_params())
+@register_on_target("compute_scalar_nvt_class_per_face", category="patch", role="classification",
+                    requires_faces=True, params=_tensor_params())
 def compute_scalar_nvt_class_per_face(mesh, *, rings, sigma, unit, c1, c2, c3, c4, c5):
     """Classify every face as Plane (1), Edge (2), Corner (3) or Transitional (4) by its
     normal voting tensor, into the face quality and face attributes.
@@ -146,6 +146,8 @@ def _patches(mesh, filter_name, *, rng, classes, probability, grow_rings, grow_m
 compute_selection_patch_by_nvt_class, meshing_remove_nvt_patches = register_pair(
     _patches, "compute_selection_patch_by_nvt_class", "meshing_remove_nvt_patches", element="face",
     category="patch", params=_tensor_params() + _selection_params(),
+    levels=Levels(probability=[0.003, 0.006, 0.01, 0.02, 0.03], grow_rings=[2, 2, 3, 3, 4],
+                  classes=("corner", "edge", "transitional")),
     clear_vertex_selection=False, record_removed=False, select_doc="""
     Select random patches around faces of the chosen NVT classes.
 

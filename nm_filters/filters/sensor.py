@@ -24,7 +24,7 @@ from ..kernels.sensor_camera import (NAMED_VIEWPOINTS, camera_frame, incidence_c
                               viewpoint_position, winding_number)
 from ..kernels.geometry import bbox_diagonal
 from ..kernels.sensor_raster import visible_faces
-from ..registry import Bool, Choice, Float, Int, Point, Seed, Subset
+from ..registry import Bool, Choice, Float, Int, Levels, Point, Seed, Subset, shared_text
 from ..targets import register_on_target
 
 __all__ = ["apply_coord_noise_depth_sensor", "compute_selection_occluded_vertices",
@@ -32,7 +32,18 @@ __all__ = ["apply_coord_noise_depth_sensor", "compute_selection_occluded_vertice
 
 MODELS = ("kinect_v1", "kinect_v2", "structured_light")
 VIEWPOINTS = tuple(NAMED_VIEWPOINTS)
+_AXES = ("front", "back", "left", "right", "top", "bottom")   # severity levels: fewer viewpoints
+_CORNERS = ("front_left_top", "front_right_top", "back_left_top", "back_right_top",
+            "front_left_bottom", "front_right_bottom", "back_left_bottom", "back_right_bottom")
 _FOCAL_LENGTH = {"kinect_v1": 585.0, "kinect_v2": 365.0, "structured_light": 580.0}
+#: The papers of the depth-camera models, cited as [1]–[3] by every filter that uses them.
+DEPTH_CAMERA_REFERENCES = """\
+.. [1] C. V. Nguyen, S. Izadi, D. Lovell, "Modeling Kinect Sensor Noise for Improved 3D
+   Reconstruction and Tracking", 3DIMPVT 2012.
+.. [2] P. Fankhauser et al., "Kinect v2 for Mobile Robot Navigation: Evaluation and
+   Modeling", ICAR 2015.
+.. [3] K. Khoshelham, S. O. Elberink, "Accuracy and Resolution of Kinect Depth Data for
+   Indoor Mapping Applications", Sensors 12(2), 2012."""
 
 
 #: The constants of the depth-camera models, shared by every sensor filter (defaults: the
@@ -113,7 +124,8 @@ def check_cameras(name, positions, target, vertices, faces) -> None:
 
 # ---------------------------------------------------------------- sensor noise
 
-@register_on_target("apply_coord_noise_depth_sensor", category="sensor", requires_faces=True, params=[
+@register_on_target("apply_coord_noise_depth_sensor", category="sensor", role="noise", requires_faces=True,
+                    levels=Levels(model="kinect_v1", max_angle=70.0, working_distance=[1.0, 2.0, 3.0, 4.0, 5.0]), params=[
     Choice("model", "kinect_v1", MODELS, "Sensor noise model: 'kinect_v1' (Nguyen et al. 2012), "
            "'kinect_v2' (Fankhauser et al. 2015), 'structured_light' (Khoshelham and Elberink 2012)."),
     *_camera_params(single=True),
@@ -133,6 +145,7 @@ def check_cameras(name, positions, target, vertices, faces) -> None:
          "without it, so a vertex moves identically whether or not the others are selected."),
     Seed(),
 ])
+@shared_text(DEPTH_CAMERA_REFERENCES=DEPTH_CAMERA_REFERENCES)
 def apply_coord_noise_depth_sensor(mesh, *, rng, model, viewpoint, camera_position, look_at, distance,
                                    scene_scale, working_distance, components, max_angle,
                                    focal_length, selected_only, **constants):
@@ -163,12 +176,7 @@ def apply_coord_noise_depth_sensor(mesh, *, rng, model, viewpoint, camera_positi
 
     References
     ----------
-    .. [1] C. V. Nguyen, S. Izadi, D. Lovell, "Modeling Kinect Sensor Noise for Improved 3D
-       Reconstruction and Tracking", 3DIMPVT 2012.
-    .. [2] P. Fankhauser et al., "Kinect v2 for Mobile Robot Navigation: Evaluation and
-       Modeling", ICAR 2015.
-    .. [3] K. Khoshelham, S. O. Elberink, "Accuracy and Resolution of Kinect Depth Data for
-       Indoor Mapping Applications", Sensors 12(2), 2012.
+    {DEPTH_CAMERA_REFERENCES}
 
     Examples
     --------
@@ -284,8 +292,8 @@ def _seen_vertices(n_vertices: int, faces: np.ndarray, seen: np.ndarray) -> np.n
     return mask
 
 
-@register_on_target("compute_selection_occluded_vertices", category="sensor", requires_faces=True,
-                    params=_occlusion_params())
+@register_on_target("compute_selection_occluded_vertices", category="sensor", role="selection",
+                    requires_faces=True, params=_occlusion_params())
 def compute_selection_occluded_vertices(mesh, **params):
     """Select the vertices that no camera sees: those on no face any camera sees.
 
@@ -309,8 +317,10 @@ def compute_selection_occluded_vertices(mesh, **params):
     return {"cameras": positions.tolist(), "occluded_vertices": int(occluded.sum())}
 
 
-@register_on_target("meshing_remove_occluded_faces", category="sensor", requires_faces=True,
-                    params=_occlusion_params())
+@register_on_target("meshing_remove_occluded_faces", category="sensor", role="removal", requires_faces=True,
+                    params=_occlusion_params(), levels=Levels(viewpoints=[_AXES + _CORNERS, _AXES + _CORNERS[:4], _AXES,
+                                                                          _AXES[:5], ("front", "right", "top")],
+                                                              max_angle=40.0))
 def meshing_remove_occluded_faces(mesh, **params):
     """Remove the faces that no camera sees, then the vertices left unreferenced.
 
