@@ -19,12 +19,12 @@ from .errors import MeshError, NMFilterError, NMFilterWarning, ParameterError, U
 from .loading import MeshFileError, load
 from .records import ground_truth, history
 from .records import write_attributes as write_ground_truth_attributes
-from .registry import apply_filter, filter_info, get_spec, install, is_nm_filter, list_filters
+from .registry import apply_filter, filter_info, get_spec, install, is_nm_filter, list_filters, uninstall
 from .samples import sample_mesh
 from .severity import corrupt
 
 _API = [
-    "__version__", "apply_filter", "filter_info", "install", "list_filters", "ground_truth",
+    "__version__", "apply_filter", "filter_info", "install", "uninstall", "list_filters", "ground_truth",
     "history", "write_ground_truth_attributes", "corrupt", "sample_mesh", "load", "NMFilterError",
     "NMFilterWarning", "ParameterError", "MeshError", "MeshFileError", "UnknownFilterError",
 ]

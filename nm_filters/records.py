@@ -19,15 +19,24 @@ attribute              element  value
 ``nm_face_index``      face     original face index + 1 (0: made later)
 =====================  =======  ===========================================================
 
-For this, the first stamp makes ``pymeshlab.MeshSet.apply_filter`` (which every pymeshlab
-filter method calls) look at each filter before it runs on a stamped mesh outside nm
-filters: one that may add, remove or reorder elements, or whose parameters name an
-``nm_`` attribute (``compute_scalar_by_function_per_vertex(q="x - nm_clean_x")``), first
-gets the attributes written (:func:`write_attributes`); other MeshSets are not touched.
-pymeshlab keeps the attributes through its own filters and compacts them with the mesh,
-so survivors keep their original indices. A stamped mesh whose counts changed otherwise
-(a filter script run by ``apply_filter_script``) is refused with a MeshError rather than
-given a wrong ground truth.
+nm_filters never changes pymeshlab's classes on its own: only :func:`nm_filters.install`
+replaces ``pymeshlab.MeshSet.apply_filter``. A pymeshlab filter run through
+:func:`nm_filters.apply_filter` (or on a stamped mesh after ``install()``, whichever way it is
+called) runs within :func:`pymeshlab_filter`: one that may add, remove or reorder elements, or
+whose parameters name an ``nm_`` attribute (``compute_scalar_by_function_per_vertex(q="x -
+nm_clean_x")``), first gets the attributes written (:func:`write_attributes`), and the call
+goes into the history with its resolved parameters. pymeshlab keeps the attributes through
+its own filters and compacts them with the mesh, so survivors keep their original indices.
+
+Any other change is never silent. After each recorded step the record keeps a fingerprint
+of the mesh (vertex and face counts and a CRC-32 of the vertex and face matrices, about
+25 ms on 1.3 M faces); the next read of the record (:func:`history`, :func:`ground_truth`,
+the next nm filter) that finds the mesh changed adds an entry whose ``filter`` is
+:data:`OUTSIDE` with the counts before and after. Coordinates moved at equal counts and
+faces are followed (the ground truth is kept; displacements include the outside move), as
+is anything when the ground truth lives in attributes; a change of counts or faces to a
+mesh whose ground truth is in the record loses it: :func:`ground_truth` then refuses with a
+MeshError that says why, and later nm filters see every vertex as made later.
 
 What was applied (filter, resolved parameters, seed, facts such as the resolved unit
 length) is kept per mesh in this process and returned by :func:`history`; the CLI and
@@ -38,8 +47,8 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import functools
 import weakref
+import zlib
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -49,14 +58,16 @@ from . import meshset
 from ._version import __version__
 from .errors import MeshError
 
-__all__ = ["VERTEX_INDEX", "CLEAN_COORDS", "FACE_INDEX", "stamp", "stamp_before_first_change",
+__all__ = ["VERTEX_INDEX", "CLEAN_COORDS", "FACE_INDEX", "OUTSIDE", "stamp", "stamp_before_first_change",
            "positions_before_change", "record", "history", "original_vertex_index", "clean_positions", "write_attributes",
            "pymeshlab_filter", "ground_truth", "register_ground_truth", "original_counts",
-           "mesh_record"]
+           "mesh_record", "own_calls", "is_recorded"]
 
 VERTEX_INDEX = "nm_vertex_index"
 CLEAN_COORDS = ("nm_clean_x", "nm_clean_y", "nm_clean_z")
 FACE_INDEX = "nm_face_index"
+#: the ``filter`` of a history entry for a change made outside nm_filters
+OUTSIDE = "(changed outside nm_filters)"
 
 # pymeshlab filters that never add, remove or reorder the current mesh's vertices or faces
 # (pymeshlab's own naming: they move vertices, select, colour, write normals or quality, or
@@ -74,6 +85,8 @@ class MeshRecord:
     ``vertex_index`` / ``face_index`` (original index of each current element, int64) and
     ``clean`` (clean positions by original vertex index) hold the ground truth while it is
     kept here; all three are None once it lives in the mesh's custom attributes.
+    ``fingerprint`` is the mesh as the last recorded step left it (:func:`_fingerprint`);
+    ``lost`` says why the ground truth cannot follow the mesh any more (None while it can).
     """
 
     vertices: int
@@ -83,6 +96,8 @@ class MeshRecord:
     vertex_index: np.ndarray | None = None
     face_index: np.ndarray | None = None
     clean: np.ndarray | None = None
+    fingerprint: tuple | None = None
+    lost: str | None = None
 
     @property
     def in_mesh(self) -> bool:
@@ -117,17 +132,38 @@ def stamp_before_first_change(ms, positions: np.ndarray | None = None):
     >>> before is None, original_vertex_index(ms).tolist(), mesh_record(ms).vertices
     (True, [0, 1, 2, 3], 4)
     """
+    _held(ms, positions)   # an outside change since the last step goes into the history first
     if positions is not None:
         positions.flags.writeable = False
         _stamp_pending[ms] = (ms.current_mesh_id(), positions)
     else:
         _stamp_pending[ms] = (None, None)
-    _running.add(ms)       # pymeshlab calls in here are nm_filters' own (meshset follows removals)
+    try:
+        with own_calls(ms):   # pymeshlab calls in here are nm_filters' own (meshset follows removals)
+            yield
+    finally:
+        _stamp_pending.pop(ms, None)
+
+
+@contextlib.contextmanager
+def own_calls(ms):
+    """Within the block, every change to ``ms`` is nm_filters' own: the records do not look
+    for outside changes, and ``install()``'s ``apply_filter`` lets pymeshlab calls through
+    unrecorded (nested blocks are fine)."""
+    if ms in _running:
+        yield
+        return
+    _running.add(ms)
     try:
         yield
     finally:
-        _stamp_pending.pop(ms, None)
         _running.discard(ms)
+
+
+def is_recorded(ms) -> bool:
+    """Whether ``ms`` has a current mesh with a record here and nm_filters is not at work on
+    it: a pymeshlab filter called on it now is a user's call (``install()`` records it)."""
+    return ms not in _running and ms.mesh_number() > 0 and _lookup(ms) is not None
 
 
 def _stamp_if_pending(ms) -> None:
@@ -177,23 +213,68 @@ meshset.before_change.append(_stamp_if_pending)
 meshset.after_removal.append(_follow_removal)
 
 
-def _held(ms) -> MeshRecord | None:
-    """The record of the current mesh, checked against it; None for an unstamped mesh."""
+def _lookup(ms) -> MeshRecord | None:
+    """The record of the current mesh as it is, not checked against the mesh."""
+    return _records.get(ms, {}).get(ms.current_mesh_id())
+
+
+def _held(ms, positions: np.ndarray | None = None, what: str = "ground_truth") -> MeshRecord | None:
+    """The record of the current mesh, brought up to date with any change made outside
+    nm_filters since the last recorded step (:func:`_follow_outside_change`); None for an
+    unstamped mesh. ``positions``: the current vertex coordinates, if the caller has them;
+    ``what`` names the caller in the MeshError for anything but a MeshSet with a mesh."""
+    meshset.check_is_meshset(what, ms)
     key = ms.current_mesh_id()
     rec = _records.get(ms, {}).get(key)
-    if rec is not None and not rec.in_mesh:
-        mesh = ms.current_mesh()
-        if (mesh.vertex_number(), mesh.face_number()) != (len(rec.vertex_index), len(rec.face_index)):
-            raise MeshError("ground_truth", "the stamped mesh's vertices or faces were changed by "
-                            "pymeshlab outside nm_filters, so its ground truth is lost; run "
-                            "pymeshlab filters through nm_filters.apply_filter, or call "
-                            "nm_filters.write_ground_truth_attributes(ms) before calling them directly")
-        return rec
-    if meshset.vertex_attribute(ms, VERTEX_INDEX) is None:
-        return None
-    if rec is None:  # stamped in another MeshSet or process: counts unknown here
+    if rec is None:
+        if meshset.vertex_attribute(ms, VERTEX_INDEX) is None:
+            return None
+        # stamped in another MeshSet or process: counts unknown here, the ground truth in attributes
         rec = _records.setdefault(ms, {})[key] = MeshRecord(-1, -1)
+    if ms not in _running:
+        _follow_outside_change(ms, rec, positions)
     return rec
+
+
+def _fingerprint(ms, positions: np.ndarray | None = None) -> tuple:
+    """The current mesh's vertex and face counts and CRC-32s of its vertex and face matrices
+    (pymeshlab's column-major layout), ``positions`` standing for the vertex matrix."""
+    mesh = ms.current_mesh()
+    vertices = meshset.vertex_matrix(ms, native=True) if positions is None else positions
+    faces = meshset.face_matrix(ms, native=True)
+    return (mesh.vertex_number(), mesh.face_number(),
+            zlib.crc32(np.asfortranarray(vertices).ravel(order="F")),
+            zlib.crc32(np.asfortranarray(faces).ravel(order="F")))
+
+
+def _follow_outside_change(ms, rec: MeshRecord, positions: np.ndarray | None = None) -> None:
+    """Compare the mesh with the record's fingerprint; if something outside nm_filters changed
+    it, add an :data:`OUTSIDE` entry to the history and keep or lose the ground truth."""
+    now = _fingerprint(ms, positions)
+    before, rec.fingerprint = rec.fingerprint, now
+    if before is None or before == now:
+        return
+    (v0, f0, vertices0, faces0), (v1, f1, vertices1, faces1) = before, now
+    changed = []
+    if (v0, vertices0) != (v1, vertices1):
+        changed.append("vertex count" if v0 != v1 else "coordinates")
+    if (f0, faces0) != (f1, faces1):
+        changed.append("face count" if f0 != f1 else "faces")
+    follows = rec.in_mesh or (v0, f0, faces0) == (v1, f1, faces1)
+    if not follows and rec.lost is None:
+        rec.lost = (f"the mesh was changed outside nm_filters ({', '.join(changed)}: vertices "
+                    f"{v0} -> {v1}, faces {f0} -> {f1}), so which of its vertices and faces are "
+                    "the original ones is unknown")
+        rec.vertex_index = np.full(v1, -1, dtype=np.int64)   # from now on: all made later
+        rec.face_index = np.full(f1, -1, dtype=np.int64)
+        rec.clean = None
+    rec.history.append({
+        "filter": OUTSIDE, "parameters": {}, "seed": None,
+        "info": {"kind": "outside", "changed": changed, "vertices": {"before": v0, "after": v1},
+                 "faces": {"before": f0, "after": f1},
+                 "ground_truth": "kept" if follows else "lost"},
+        "nm_filters": __version__,
+    })
 
 
 def stamp(ms, positions: np.ndarray | None = None) -> MeshRecord:
@@ -214,38 +295,22 @@ def stamp(ms, positions: np.ndarray | None = None) -> MeshRecord:
         positions.flags.writeable = False   # the ground truth: shared, never changed
         rec = MeshRecord(n, m, vertex_index=np.arange(n, dtype=np.int64),
                          face_index=np.arange(m, dtype=np.int64), clean=positions)
+        if ms not in _running:   # within a filter run, the step's record() takes it
+            rec.fingerprint = _fingerprint(ms)
         _records.setdefault(ms, {})[ms.current_mesh_id()] = rec
-        _watch_pymeshlab_filters()
     return rec
-
-
-def _watch_pymeshlab_filters() -> None:
-    """Make ``pymeshlab.MeshSet.apply_filter`` run every filter within :func:`pymeshlab_filter`
-    (once per process; MeshSets without a record in this module pass straight through)."""
-    import pymeshlab
-    original = pymeshlab.MeshSet.apply_filter
-    if getattr(original, "_nm_watched", False):
-        return
-
-    @functools.wraps(original)
-    def apply_filter(self, filter_name, **kwargs):
-        if self in _running:
-            return original(self, filter_name, **kwargs)
-        with pymeshlab_filter(self, filter_name, kwargs):
-            return original(self, filter_name, **kwargs)
-
-    apply_filter._nm_watched = True
-    pymeshlab.MeshSet.apply_filter = apply_filter
 
 
 def write_attributes(ms) -> MeshRecord:
     """Stamp the current mesh and write its ground truth into custom attributes
     (``nm_vertex_index``, ``nm_clean_x/y/z``, ``nm_face_index``), unless they are there.
 
-    Done by itself before a pymeshlab filter that needs them (see the module's docstring);
-    call it before anything else that should see them, e.g. a filter script run with
-    ``apply_filter_script``. The attributes cost 32 bytes per vertex and 8 per face that
-    pymeshlab never frees.
+    Done by itself before a pymeshlab filter that needs them, run through
+    :func:`nm_filters.apply_filter` or after :func:`nm_filters.install` (see the module's
+    docstring); call it before anything else that should see them or that may add or remove
+    elements: a pymeshlab filter called directly without ``install()``, or a filter script
+    run with ``apply_filter_script``. The attributes cost 32 bytes per vertex and 8 per face
+    that pymeshlab never frees.
 
     Examples
     --------
@@ -261,7 +326,8 @@ def write_attributes(ms) -> MeshRecord:
     rec = stamp(ms)
     if rec.in_mesh:
         return rec
-    index, faces, clean = rec.vertex_index, rec.face_index, rec.clean[rec.vertex_index]
+    index, faces = rec.vertex_index, rec.face_index
+    clean = meshset.vertex_matrix(ms) if rec.lost else rec.clean[index]
     meshset.add_vertex_attribute(ms, VERTEX_INDEX, index + 1.0)
     for k, name in enumerate(CLEAN_COORDS):
         meshset.add_vertex_attribute(ms, name, clean[:, k])
@@ -278,8 +344,9 @@ def pymeshlab_filter(ms, name: str, params: dict):
     A stamped mesh keeps its ground truth in the record through filters that keep its
     elements (and through ``meshing_remove_unreferenced_vertices``, whose survivors are
     known); before any other filter, or one whose parameters name an ``nm_`` attribute,
-    it is written into the mesh (:func:`write_attributes`). Every pymeshlab filter call
-    runs within this once a mesh has been stamped in this process.
+    it is written into the mesh (:func:`write_attributes`). :func:`nm_filters.apply_filter`
+    runs pymeshlab's filters within this, and so does ``MeshSet.apply_filter`` after
+    :func:`nm_filters.install`; the caller has brought the record up to date first.
 
     Examples
     --------
@@ -291,12 +358,10 @@ def pymeshlab_filter(ms, name: str, params: dict):
     >>> mesh_record(ms).in_mesh
     True
     """
-    per_set = _records.get(ms)
-    rec = per_set.get(ms.current_mesh_id()) if per_set and ms.mesh_number() else None
+    rec = _lookup(ms) if ms.mesh_number() else None
     if rec is None or rec.in_mesh:
         yield
         return
-    _held(ms)   # refuse a mesh changed behind our back before anything else happens
     mentions_nm = any(isinstance(v, str) and "nm_" in v for v in params.values())
     if name == _REMOVES_UNREFERENCED and not params:
         kept = meshset.referenced_vertices(ms)
@@ -315,8 +380,10 @@ def mesh_record(ms) -> MeshRecord | None:
 
 
 def record(ms, filter_name: str, params: dict, info: dict) -> None:
-    """Append one applied filter to the current mesh's history."""
-    rec = stamp(ms)
+    """Append one applied filter to the current mesh's history, just after nm_filters made
+    the change (the mesh as it is now becomes the record's fingerprint)."""
+    with own_calls(ms):
+        rec = stamp(ms)
     rec.history.append({
         "filter": filter_name,
         "parameters": _plain(params),
@@ -324,6 +391,7 @@ def record(ms, filter_name: str, params: dict, info: dict) -> None:
         "info": _plain(info),
         "nm_filters": __version__,
     })
+    rec.fingerprint = _fingerprint(ms)
 
 
 def history(ms) -> list[dict]:
@@ -344,7 +412,7 @@ def history(ms) -> list[dict]:
     >>> [h["filter"] for h in nm_filters.history(ms)], nm_filters.history(ms)[0]["seed"]
     (['apply_coord_noise_gaussian'], 5)
     """
-    rec = mesh_record(ms)
+    rec = _held(ms, what="history")
     return copy.deepcopy(rec.history) if rec else []
 
 
@@ -403,6 +471,8 @@ def clean_positions(ms, current: np.ndarray | None = None) -> np.ndarray:
     rec = _held(ms)
     if rec is None:
         return current
+    if rec.lost and not rec.in_mesh:
+        return current   # lost: every vertex counts as made later
     if not rec.in_mesh:
         # the survivors' indices only ever lose entries, in order: as many as there are clean
         # positions means none was removed, and the record's own (read-only) array serves
@@ -446,6 +516,12 @@ def ground_truth(ms) -> dict:
         plus the fields of the filters that made them (e.g. cluster centres, face classes).
         Empty if no nm filter has touched the mesh.
 
+    Raises
+    ------
+    MeshError
+        For anything but a MeshSet with a current mesh, and for a mesh whose ground truth
+        was lost to a change made outside nm_filters (its history says which).
+
     Examples
     --------
     >>> import pymeshlab, nm_filters
@@ -458,6 +534,15 @@ def ground_truth(ms) -> dict:
     rec = _held(ms)
     if rec is None:
         return {}
+    if rec.lost:
+        raise MeshError("ground_truth", rec.lost + "; run pymeshlab filters through "
+                        "nm_filters.apply_filter or after nm_filters.install(), or call "
+                        "nm_filters.write_ground_truth_attributes(ms) before calling them directly")
+    with own_calls(ms):   # checked once: the reads below need not look again
+        return _ground_truth(ms, rec)
+
+
+def _ground_truth(ms, rec: MeshRecord) -> dict:
     coords = meshset.vertex_matrix(ms)
     clean = np.array(clean_positions(ms, coords))   # the caller's own copy
     out = {"vertex_index": original_vertex_index(ms), "clean_vertices": clean,

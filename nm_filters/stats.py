@@ -259,7 +259,7 @@ def noise_shifts(clean, noisy, *, correspondence: str = "auto", unit: str = "mea
         vertices made later are not valid); ``surface``: nearest point of the clean
         surface (any counts); ``auto``: ``vertex`` when the counts agree, else ``index``
         when the noisy mesh was stamped in this process from a mesh with the clean
-        mesh's vertex count, else ``surface``.
+        mesh's vertex count and its ground truth still follows it, else ``surface``.
     unit : {'mean_edge', 'bbox_diag', 'absolute'}
         Unit of the returned shifts, measured on the clean mesh.
 
@@ -289,8 +289,9 @@ def noise_shifts(clean, noisy, *, correspondence: str = "auto", unit: str = "mea
     P = meshset.vertex_matrix(noisy_ms)
     length = resolve_unit(what, unit, V, F)
     if correspondence == "auto":
+        rec = records.mesh_record(noisy_ms)
         correspondence = "vertex" if len(P) == len(V) else \
-            "index" if records.original_counts(noisy_ms)[0] == len(V) else "surface"
+            "index" if rec is not None and not rec.lost and rec.vertices == len(V) else "surface"
     if correspondence == "vertex" and len(P) != len(V):
         raise MeshError(what, f"correspondence='vertex' needs the same vertex counts; clean has "
                         f"{len(V)}, noisy has {len(P)} (use 'surface')", "correspondence")
@@ -311,10 +312,12 @@ def noise_shifts(clean, noisy, *, correspondence: str = "auto", unit: str = "mea
 
 def _original_indices(what: str, noisy_ms, clean_count: int) -> tuple[np.ndarray, np.ndarray]:
     """Clean vertex of every noisy vertex from its ``nm_vertex_index``, and which are known."""
-    if records.mesh_record(noisy_ms) is None:
+    rec = records.mesh_record(noisy_ms)
+    if rec is None or rec.lost:
         raise MeshError(what, f"correspondence='index' needs the ground truth "
-                        f"({records.VERTEX_INDEX}) of a mesh made by nm filters; use 'vertex' or "
-                        "'surface'", "correspondence")
+                        f"({records.VERTEX_INDEX}) of a mesh made by nm filters"
+                        + (f" ({rec.lost})" if rec else "") + "; use 'vertex' or 'surface'",
+                        "correspondence")
     original = records.original_vertex_index(noisy_ms)
     if original.max(initial=-1) >= clean_count:
         raise MeshError(what, f"the noisy mesh's {records.VERTEX_INDEX} refers to vertex "

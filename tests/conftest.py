@@ -23,3 +23,12 @@ def bunny_path() -> Path:
 @pytest.fixture
 def bunny_ms(bunny_path) -> pymeshlab.MeshSet:
     return load(bunny_path)
+
+
+@pytest.fixture(autouse=True)
+def _pymeshlab_as_shipped():
+    """Every test starts and ends with pymeshlab's classes as pymeshlab made them: a test (or
+    a document block) that calls ``nm_filters.install()`` does not change the tests after it."""
+    import nm_filters
+    yield
+    nm_filters.uninstall()

@@ -216,7 +216,8 @@ def test_ground_truth_travels_through_pymeshlab_filters_and_removal(route):
     ms = sphere(3)
     nm_filters.apply_coord_noise_gaussian(ms, seed=1)
     clean = nm_filters.ground_truth(ms)["clean_vertices"].copy()
-    if route == "method":
+    if route == "method":   # pymeshlab's own methods, recorded after install()
+        nm_filters.install()
         run = lambda name, **params: getattr(ms, name)(**params)  # noqa: E731
     else:
         run = lambda name, **params: nm_filters.apply_filter(ms, name, **params)  # noqa: E731
@@ -260,6 +261,7 @@ def test_ground_truth_stays_out_of_the_mesh_for_nm_filters_and_element_keeping_s
 def test_expressions_reach_the_clean_positions():
     ms = sphere(2)
     nm_filters.apply_coord_noise_gaussian(ms, seed=4)
+    nm_filters.install()   # then a pymeshlab filter naming nm_ attributes gets them written first
     ms.compute_scalar_by_function_per_vertex(q="x - nm_clean_x")
     assert np.allclose(ms.current_mesh().vertex_scalar_array(), nm_filters.ground_truth(ms)["displacement"][:, 0])
 
@@ -267,9 +269,8 @@ def test_expressions_reach_the_clean_positions():
 def test_a_mesh_changed_behind_the_records_back_is_refused_not_misread():
     ms = sphere(2)
     nm_filters.apply_coord_noise_gaussian(ms, seed=1)
-    unwatched = pymeshlab.MeshSet.apply_filter.__wrapped__   # as a filter script's steps run
-    unwatched(ms, "meshing_surface_subdivision_midpoint", iterations=1, threshold=pymeshlab.PureValue(0))
-    with pytest.raises(MeshError, match="write_ground_truth_attributes"):
+    ms.meshing_surface_subdivision_midpoint(iterations=1, threshold=pymeshlab.PureValue(0))
+    with pytest.raises(MeshError, match="vertices 162 -> 642, faces 320 -> 1280.*write_ground_truth_attributes"):
         nm_filters.ground_truth(ms)
 
 

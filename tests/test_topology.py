@@ -258,6 +258,7 @@ def test_cluster_selection_composes_with_pymeshlab_dilation():
     v0, f0 = arrays(ms)
     nm_filters.compute_selection_vertex_cluster(ms, center=3, radius=3, seed=0, **SOLID)
     faces_before = ms.current_mesh().selected_face_number()
+    nm_filters.install()   # pymeshlab's methods on a recorded mesh then keep its ground truth
     ms.apply_selection_dilatation()
     assert ms.current_mesh().selected_face_number() > faces_before
     ms.meshing_remove_selected_faces()

@@ -1,0 +1,190 @@
+"""The history never misses a change: pymeshlab's classes as they ship unless ``install()``;
+after it every pymeshlab filter call on a recorded mesh is in the history; without it, a
+change made outside nm_filters is an entry of its own and a ground truth that cannot follow
+is refused."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pymeshlab
+import pytest
+
+import nm_filters
+from nm_filters import records
+from nm_filters.errors import MeshError
+from nm_filters.outputs import save_result, sidecar_path
+
+from helpers import coords, sphere
+
+
+def outside_entry(entry: dict) -> tuple:
+    info = entry["info"]
+    return (entry["filter"], info["kind"], info["changed"], info["vertices"]["before"],
+            info["vertices"]["after"], info["faces"]["before"], info["faces"]["after"], info["ground_truth"])
+
+
+# --- pymeshlab's classes ---------------------------------------------------------------------
+
+_CLASSES_UNCHANGED = r"""
+import sys, tempfile, os
+import pymeshlab
+def snapshot():
+    return {name: dict(vars(cls)) for name, cls in vars(pymeshlab).items() if isinstance(cls, type)}
+def same(a, b):
+    return a.keys() == b.keys() and all(a[k].keys() == b[k].keys() and all(a[k][n] is b[k][n] for n in a[k]) for k in a)
+before = snapshot()
+import nm_filters
+ms = pymeshlab.MeshSet(); ms.create_sphere(subdiv=3)
+nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
+nm_filters.meshing_remove_random_vertices(ms, probability=0.1, seed=2)
+nm_filters.apply_filter(ms, "meshing_close_holes", maxholesize=30)
+ms.apply_coord_laplacian_smoothing(stepsmoothnum=1)
+nm_filters.corrupt(ms, "meshing_remove_vertex_cluster", 2, seed=3)
+nm_filters.history(ms); nm_filters.ground_truth(ms); nm_filters.write_ground_truth_attributes(ms)
+from nm_filters.outputs import save_result
+save_result(ms, os.path.join(tempfile.mkdtemp(), "out.ply"))
+print(same(snapshot(), before), len(before["MeshSet"]) > 100)
+"""
+
+
+def test_importing_and_running_filters_leaves_pymeshlab_classes_as_they_are():
+    done = subprocess.run([sys.executable, "-c", _CLASSES_UNCHANGED], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["True", "True"]
+
+
+def test_install_changes_only_the_nm_methods_and_apply_filter_and_uninstall_restores_them():
+    before = dict(vars(pymeshlab.MeshSet))
+    nm_filters.install()
+    after = dict(vars(pymeshlab.MeshSet))
+    changed = {name for name in set(before) | set(after) if before.get(name) is not after.get(name)}
+    assert changed == set(nm_filters.list_filters()) | {"apply_filter"}
+    nm_filters.install()                                  # idempotent: one layer, not two
+    assert pymeshlab.MeshSet.apply_filter is after["apply_filter"]
+    nm_filters.uninstall()
+    assert dict(vars(pymeshlab.MeshSet)) == before
+
+
+# --- after install(): every pymeshlab call recorded ----------------------------------------------
+
+def test_after_install_every_pymeshlab_call_is_in_the_history_with_its_resolved_parameters(tmp_path):
+    calls = [("meshing_close_holes", {"maxholesize": 30}),
+             ("apply_coord_laplacian_smoothing", {}),
+             ("apply_coord_taubin_smoothing", {"stepsmoothnum": 2})]
+    expected = sphere(3)                                   # the same calls through nm_filters.apply_filter
+    nm_filters.meshing_remove_vertex_cluster(expected, radius=0.05, seed=1)
+    for name, params in calls:
+        nm_filters.apply_filter(expected, name, **params)
+    nm_filters.install()
+    ms = sphere(3)
+    nm_filters.meshing_remove_vertex_cluster(ms, radius=0.05, seed=1)
+    ms.meshing_close_holes(maxholesize=30)                 # a pymeshlab method, as pymeshlab binds it
+    ms.apply_coord_laplacian_smoothing()
+    ms.apply_filter("apply_coord_taubin_smoothing", stepsmoothnum=2)   # by name
+    steps = nm_filters.history(ms)
+    assert [s["filter"] for s in steps] == ["meshing_remove_vertex_cluster"] + [name for name, _ in calls]
+    assert steps == nm_filters.history(expected)          # parameters given and resolved, alike
+    holes = steps[1]
+    assert holes["parameters"] == {"maxholesize": 30} and holes["info"]["kind"] == "pymeshlab"
+    assert holes["info"]["resolved"]["maxholesize"] == 30 and "refinehole" in holes["info"]["resolved"]
+    assert coords(ms).tobytes() == coords(expected).tobytes()
+    truth = nm_filters.ground_truth(ms)                   # followed through the faces closing the hole
+    assert ms.current_mesh().face_number() > 1280 - truth["removed_faces"].sum()
+    assert (truth["face_index"] < 0).sum() == ms.current_mesh().face_number() - (~truth["removed_faces"]).sum()
+    save_result(ms, tmp_path / "out.ply")                 # the sidecar carries the same history
+    assert json.loads(sidecar_path(tmp_path / "out.ply").read_text())["steps"] == steps
+
+
+def test_after_install_apply_filter_runs_an_nm_filter_by_name():
+    nm_filters.install()
+    by_name, direct = sphere(3), sphere(3)
+    result = by_name.apply_filter("apply_coord_noise_gaussian", sigma=0.3, seed=4)
+    nm_filters.apply_coord_noise_gaussian(direct, sigma=0.3, seed=4)
+    assert result is by_name
+    assert coords(by_name).tobytes() == coords(direct).tobytes()
+    assert nm_filters.history(by_name) == nm_filters.history(direct)
+
+
+def test_after_install_an_unrecorded_mesh_and_nm_filters_own_calls_go_straight_to_pymeshlab():
+    nm_filters.install()
+    ms = sphere(2)
+    ms.apply_coord_laplacian_smoothing()                  # no nm filter touched it: nothing recorded
+    assert nm_filters.history(ms) == []
+    nm_filters.meshing_remove_random_vertices(ms, probability=0.2, seed=1)   # selects, removes inside
+    assert [s["filter"] for s in nm_filters.history(ms)] == ["meshing_remove_random_vertices"]
+    with pytest.raises(pymeshlab.PyMeshLabException, match="does not exist"):
+        ms.apply_filter("no_such_filter")
+
+
+# --- without install(): changes outside nm_filters are entries of their own ----------------------
+
+def test_an_outside_coordinate_change_is_an_entry_and_the_ground_truth_follows():
+    ms = sphere(3)
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
+    clean = nm_filters.ground_truth(ms)["clean_vertices"]
+    ms.apply_coord_laplacian_smoothing()
+    steps = nm_filters.history(ms)
+    assert len(steps) == 2
+    assert outside_entry(steps[1]) == (records.OUTSIDE, "outside", ["coordinates"], 642, 642, 1280, 1280, "kept")
+    truth = nm_filters.ground_truth(ms)
+    assert np.array_equal(truth["clean_vertices"], clean)
+    assert np.array_equal(truth["displacement"], coords(ms) - clean)
+    assert len(nm_filters.history(ms)) == 2               # seen once, not again
+
+
+def test_an_outside_change_is_seen_by_the_next_nm_filter_too():
+    ms = sphere(3)
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
+    ms.apply_coord_laplacian_smoothing()
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=2)
+    assert [s["filter"] for s in nm_filters.history(ms)] == [
+        "apply_coord_noise_gaussian", records.OUTSIDE, "apply_coord_noise_gaussian"]
+
+
+@pytest.mark.parametrize("change, changed, counts", [
+    (lambda ms: ms.meshing_decimation_quadric_edge_collapse(targetfacenum=500),
+     ["vertex count", "face count"], (642, 252, 1280, 500)),
+    (lambda ms: ms.meshing_invert_face_orientation(), ["faces"], (642, 642, 1280, 1280)),
+], ids=["counts", "faces"])
+def test_an_outside_change_of_elements_is_an_entry_and_the_ground_truth_is_refused(change, changed, counts, tmp_path):
+    ms = sphere(3)
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
+    change(ms)
+    steps = nm_filters.history(ms)
+    assert outside_entry(steps[-1]) == (records.OUTSIDE, "outside", changed, *counts, "lost")
+    v0, v1, f0, f1 = counts
+    with pytest.raises(MeshError, match=rf"^ground_truth: the mesh was changed outside nm_filters "
+                                        rf"\({', '.join(changed)}: vertices {v0} -> {v1}, faces {f0} -> {f1}\)"):
+        nm_filters.ground_truth(ms)
+    with pytest.raises(MeshError, match="changed outside nm_filters"):
+        save_result(ms, tmp_path / "refused.ply")
+    assert not list(tmp_path.iterdir())
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=2)   # nm filters still run, recorded
+    assert [s["filter"] for s in nm_filters.history(ms)][1:] == [records.OUTSIDE, "apply_coord_noise_gaussian"]
+    with pytest.raises(MeshError, match="changed outside nm_filters"):   # lost for good
+        nm_filters.ground_truth(ms)
+    sidecar = save_result(ms, tmp_path / "out.ply", with_ground_truth=False)
+    assert sidecar["steps"] == nm_filters.history(ms) and outside_entry(sidecar["steps"][1])[-1] == "lost"
+
+
+def test_an_outside_change_of_counts_is_followed_when_the_ground_truth_is_in_attributes():
+    ms = sphere(3)
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
+    nm_filters.write_ground_truth_attributes(ms)
+    ms.compute_selection_by_condition_per_vertex(condselect="x > 0.5")
+    removed = np.array(ms.current_mesh().vertex_selection_array())
+    ms.meshing_remove_selected_vertices()
+    assert outside_entry(nm_filters.history(ms)[-1])[2:] == (
+        ["vertex count", "face count"], 642, 642 - removed.sum(), 1280, ms.current_mesh().face_number(), "kept")
+    assert np.array_equal(nm_filters.ground_truth(ms)["vertex_index"], np.flatnonzero(~removed))
+
+
+def test_history_and_ground_truth_of_an_empty_meshset_are_one_line_mesh_errors():
+    with pytest.raises(MeshError, match=r"^ground_truth: the MeshSet is empty"):
+        nm_filters.ground_truth(pymeshlab.MeshSet())
+    with pytest.raises(MeshError, match=r"^history: the MeshSet is empty"):
+        nm_filters.history(pymeshlab.MeshSet())
