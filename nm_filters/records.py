@@ -236,15 +236,16 @@ def _held(ms, positions: np.ndarray | None = None, what: str = "ground_truth") -
     return rec
 
 
-def _fingerprint(ms, positions: np.ndarray | None = None) -> tuple:
+def _fingerprint(ms, positions: np.ndarray | None = None, faces_crc: int | None = None) -> tuple:
     """The current mesh's vertex and face counts and CRC-32s of its vertex and face matrices
-    (pymeshlab's column-major layout), ``positions`` standing for the vertex matrix."""
+    (pymeshlab's column-major layout), ``positions`` standing for the vertex matrix and
+    ``faces_crc`` for the faces' CRC when the caller knows them."""
     mesh = ms.current_mesh()
     vertices = meshset.vertex_matrix(ms, native=True) if positions is None else positions
-    faces = meshset.face_matrix(ms, native=True)
+    if faces_crc is None:
+        faces_crc = zlib.crc32(np.asfortranarray(meshset.face_matrix(ms, native=True)).ravel(order="F"))
     return (mesh.vertex_number(), mesh.face_number(),
-            zlib.crc32(np.asfortranarray(vertices).ravel(order="F")),
-            zlib.crc32(np.asfortranarray(faces).ravel(order="F")))
+            zlib.crc32(np.asfortranarray(vertices).ravel(order="F")), faces_crc)
 
 
 def _follow_outside_change(ms, rec: MeshRecord, positions: np.ndarray | None = None) -> None:
@@ -379,11 +380,18 @@ def mesh_record(ms) -> MeshRecord | None:
     return _held(ms)
 
 
-def record(ms, filter_name: str, params: dict, info: dict) -> None:
+def record(ms, filter_name: str, params: dict, info: dict, *, nm_filter: bool = False) -> None:
     """Append one applied filter to the current mesh's history, just after nm_filters made
-    the change (the mesh as it is now becomes the record's fingerprint)."""
+    the change (the mesh as it is now becomes the record's fingerprint).
+
+    ``nm_filter``: the change was an nm filter's, which rewrites faces only by removing some:
+    at an unchanged face count the faces are the ones the record was checked against when the
+    filter began, and their CRC is not computed again (a read of 1.3 M faces saved).
+    """
     with own_calls(ms):
         rec = stamp(ms)
+    known = rec.fingerprint
+    faces_crc = known[3] if nm_filter and known and known[1] == ms.current_mesh().face_number() else None
     rec.history.append({
         "filter": filter_name,
         "parameters": _plain(params),
@@ -391,7 +399,7 @@ def record(ms, filter_name: str, params: dict, info: dict) -> None:
         "info": _plain(info),
         "nm_filters": __version__,
     })
-    rec.fingerprint = _fingerprint(ms)
+    rec.fingerprint = _fingerprint(ms, faces_crc=faces_crc)
 
 
 def history(ms) -> list[dict]:

@@ -374,7 +374,7 @@ def _run(spec: FilterSpec, ms, kwargs: dict):
     # a generate_* filter lists the meshes it added: each of them gets the record
     for mesh_id in info.get("generated_meshes", [current]):
         ms.set_current_mesh(mesh_id)
-        records.record(ms, spec.name, values, info)
+        records.record(ms, spec.name, values, info, nm_filter=True)
     ms.set_current_mesh(current)
     return ms
 

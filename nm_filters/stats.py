@@ -297,7 +297,8 @@ def noise_shifts(clean, noisy, *, correspondence: str = "auto", unit: str = "mea
                         f"{len(V)}, noisy has {len(P)} (use 'surface')", "correspondence")
     if correspondence == "index":
         target, known = _original_indices(what, noisy_ms, len(V))
-    normals, valid = meshset.unit_vertex_normals(clean_ms)
+    with records.own_calls(clean_ms):   # the normals it computes are not a user's step
+        normals, valid = meshset.unit_vertex_normals(clean_ms)
     if correspondence == "vertex":
         along, off = vertex_shifts(V, P, normals)
     elif correspondence == "index":
