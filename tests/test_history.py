@@ -14,7 +14,7 @@ import pymeshlab
 import pytest
 
 import nm_filters
-from nm_filters import records
+from nm_filters import records, registry
 from nm_filters.errors import MeshError
 from nm_filters.outputs import save_result, sidecar_path
 
@@ -107,6 +107,18 @@ def test_after_install_apply_filter_runs_an_nm_filter_by_name():
     assert result is by_name
     assert coords(by_name).tobytes() == coords(direct).tobytes()
     assert nm_filters.history(by_name) == nm_filters.history(direct)
+
+
+def test_after_install_a_pymeshlab_call_on_a_recorded_mesh_is_checked_and_returns_what_pymeshlab_returns():
+    nm_filters.install()
+    ms = sphere(3)
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
+    with pytest.raises(nm_filters.ParameterError, match="'iteration'.*did you mean 'iterations'"):
+        ms.meshing_isotropic_explicit_remeshing(iteration=2)       # checked as apply_filter checks
+    measures = ms.get_geometric_measures()
+    direct = registry._pymeshlab_apply_filter()(ms, "get_geometric_measures")   # pymeshlab's own
+    assert sorted(measures) == sorted(direct) and measures["surface_area"] == direct["surface_area"]
+    assert [s["filter"] for s in nm_filters.history(ms)] == ["apply_coord_noise_gaussian", "get_geometric_measures"]
 
 
 def test_after_install_an_unrecorded_mesh_and_nm_filters_own_calls_go_straight_to_pymeshlab():
