@@ -29,8 +29,8 @@ goes into the history with its resolved parameters. pymeshlab keeps the attribut
 its own filters and compacts them with the mesh, so survivors keep their original indices.
 
 Any other change is never silent. After each recorded step the record keeps a fingerprint
-of the mesh (vertex and face counts and a CRC-32 of the vertex and face matrices, about
-25 ms on 1.3 M faces); the next read of the record (:func:`history`, :func:`ground_truth`,
+of the mesh (vertex and face counts and a CRC-32 of the vertex and face matrices: under 5 %
+of a chained node-noise call, ``benchmarks/bench_history.py``); the next read of the record (:func:`history`, :func:`ground_truth`,
 the next nm filter) that finds the mesh changed adds an entry whose ``filter`` is
 :data:`OUTSIDE` with the counts before and after. Coordinates moved at equal counts and
 faces are followed (the ground truth is kept; displacements include the outside move), as
@@ -384,14 +384,17 @@ def record(ms, filter_name: str, params: dict, info: dict, *, nm_filter: bool = 
     """Append one applied filter to the current mesh's history, just after nm_filters made
     the change (the mesh as it is now becomes the record's fingerprint).
 
-    ``nm_filter``: the change was an nm filter's, which rewrites faces only by removing some:
-    at an unchanged face count the faces are the ones the record was checked against when the
-    filter began, and their CRC is not computed again (a read of 1.3 M faces saved).
+    ``nm_filter``: the change was an nm filter's, which rewrites faces only by removing
+    elements: at unchanged vertex and face counts the faces are the ones the record was
+    checked against when the filter began, and their CRC is not computed again (a read of
+    1.3 M faces saved). (A removal of vertices alone renumbers the faces at an unchanged face
+    count.)
     """
     with own_calls(ms):
         rec = stamp(ms)
-    known = rec.fingerprint
-    faces_crc = known[3] if nm_filter and known and known[1] == ms.current_mesh().face_number() else None
+    known, mesh = rec.fingerprint, ms.current_mesh()
+    same_counts = known is not None and known[:2] == (mesh.vertex_number(), mesh.face_number())
+    faces_crc = known[3] if nm_filter and same_counts else None
     rec.history.append({
         "filter": filter_name,
         "parameters": _plain(params),

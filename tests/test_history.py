@@ -134,6 +134,23 @@ def test_after_install_an_unrecorded_mesh_and_nm_filters_own_calls_go_straight_t
 
 # --- without install(): changes outside nm_filters are entries of their own ----------------------
 
+def test_nm_filters_own_changes_are_never_taken_for_outside_ones():
+    source = sphere(2)                                     # vertex 0 referenced by no face: removing it
+    vertices = np.vstack([[5.0, 5.0, 5.0], coords(source)])   # renumbers every face, same face count
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(vertices, source.current_mesh().face_matrix() + 1))
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
+    nm_filters.meshing_remove_random_faces(ms, probability=0.0, seed=1)
+    nm_filters.apply_filter(ms, "apply_coord_laplacian_smoothing")
+    nm_filters.meshing_remove_random_vertices(ms, probability=0.1, seed=2)
+    assert ms.current_mesh().face_number() < 320
+    assert [s["filter"] for s in nm_filters.history(ms)] == [
+        "apply_coord_noise_gaussian", "meshing_remove_random_faces", "apply_coord_laplacian_smoothing",
+        "meshing_remove_random_vertices"]
+    assert nm_filters.ground_truth(ms)["removed_vertices"][0]
+
+
+
 def test_an_outside_coordinate_change_is_an_entry_and_the_ground_truth_follows():
     ms = sphere(3)
     nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
