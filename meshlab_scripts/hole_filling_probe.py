@@ -58,7 +58,7 @@ def probe_one(path: Path, damage: str, *, seed: int, maxholesize: int, samples: 
     nm_filters.apply_filter(ms, name, **params)
     removed = nm_filters.ground_truth(ms)["removed_faces"]
     damaged = metrics.topology_measures(ms, clean_arrays)
-    ms.meshing_close_holes(maxholesize=maxholesize, newfaceselected=True)
+    nm_filters.apply_filter(ms, "meshing_close_holes", maxholesize=maxholesize, newfaceselected=True)
     filled = metrics.as_arrays(ms)
     new_faces = nm_filters.ground_truth(ms)["face_index"] < 0
     row = {"model": path.stem, "damage": damage, "seed": params.get("seed"),
