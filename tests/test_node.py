@@ -233,7 +233,8 @@ def test_noise_after_remeshing_uses_clean_and_new_positions():
     """Vertices made by remeshing count with their current positions, the others with their clean ones."""
     ms = sphere(4)
     nm_filters.apply_coord_noise_gaussian(ms, sigma=0.3, seed=1)
-    ms.meshing_isotropic_explicit_remeshing(targetlen=pymeshlab.PercentageValue(1.5), iterations=2)
+    nm_filters.apply_filter(ms, "meshing_isotropic_explicit_remeshing",   # the ground truth follows
+                            targetlen=pymeshlab.PercentageValue(1.5), iterations=2)
     index = nm_filters.ground_truth(ms)["vertex_index"]
     assert 0 < np.count_nonzero(index < 0) < len(index)   # a mix of old and new vertices
     expected = mean_edge_length(nm_filters.records.clean_positions(ms), meshset.face_matrix(ms))
