@@ -25,7 +25,7 @@ pytestmark = pytest.mark.slow
 pytest.importorskip("sphinx", reason="the docs extra is not installed (pip install '.[docs]')")
 pytest.importorskip("sphinx_gallery", reason="the docs extra is not installed (pip install '.[docs]')")
 
-PUBLIC_API = ["apply_filter", "corrupt", "ground_truth", "history", "load", "install", "sample_mesh",
+PUBLIC_API = ["apply_filter", "corrupt", "ground_truth", "history", "load", "install", "uninstall", "sample_mesh",
               "benchmark.run", "pipeline.Pipeline", "pipeline.Step"]
 
 
