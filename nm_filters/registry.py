@@ -514,10 +514,10 @@ def _run_pymeshlab(ms, name: str, params: dict):
     except pymeshlab.PyMeshLabException as error:
         raise ParameterError(name, _first_line(error)) from None
     before, earlier = ms.current_mesh_id(), records.stamp(ms).history   # outside changes first
-    with records.own_calls(ms):
+    with records.own_calls(ms):   # this call is nm_filters' own: install()'s apply_filter lets it through
         try:
             with records.pymeshlab_filter(ms, name, params):
-                result = _pymeshlab_apply_filter()(ms, name, **params)
+                result = ms.apply_filter(name, **params)
         except pymeshlab.PyMeshLabException as error:
             raise MeshError(name, "pymeshlab: " + _first_line(error)) from None
         record = records.stamp(ms)
@@ -530,12 +530,6 @@ def _run_pymeshlab(ms, name: str, params: dict):
 
 def _first_line(error: Exception) -> str:
     return (str(error).strip().splitlines() or [type(error).__name__])[0]
-
-
-def _pymeshlab_apply_filter() -> Callable:
-    """pymeshlab's own ``MeshSet.apply_filter``, also while :func:`install` has replaced it."""
-    current = pymeshlab.MeshSet.apply_filter
-    return getattr(current, "_nm_original", current)
 
 
 def install() -> None:

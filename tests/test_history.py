@@ -14,7 +14,7 @@ import pymeshlab
 import pytest
 
 import nm_filters
-from nm_filters import records, registry
+from nm_filters import records
 from nm_filters.errors import MeshError
 from nm_filters.outputs import save_result, sidecar_path
 
@@ -116,7 +116,7 @@ def test_after_install_a_pymeshlab_call_on_a_recorded_mesh_is_checked_and_return
     with pytest.raises(nm_filters.ParameterError, match="'iteration'.*did you mean 'iterations'"):
         ms.meshing_isotropic_explicit_remeshing(iteration=2)       # checked as apply_filter checks
     measures = ms.get_geometric_measures()
-    direct = registry._pymeshlab_apply_filter()(ms, "get_geometric_measures")   # pymeshlab's own
+    direct = pymeshlab.MeshSet.apply_filter._nm_original(ms, "get_geometric_measures")   # pymeshlab's own
     assert sorted(measures) == sorted(direct) and measures["surface_area"] == direct["surface_area"]
     assert [s["filter"] for s in nm_filters.history(ms)] == ["apply_coord_noise_gaussian", "get_geometric_measures"]
 
