@@ -11,7 +11,7 @@ from .errors import MeshError as MeshError, NMFilterError as NMFilterError, NMFi
 from .loading import MeshFileError as MeshFileError, load as load
 from .records import ground_truth as ground_truth, history as history
 from .records import write_attributes as write_ground_truth_attributes
-from .registry import apply_filter as apply_filter, filter_info as filter_info, get_spec as get_spec, install as install, is_nm_filter as is_nm_filter, list_filters as list_filters
+from .registry import apply_filter as apply_filter, filter_info as filter_info, get_spec as get_spec, install as install, is_nm_filter as is_nm_filter, list_filters as list_filters, uninstall as uninstall
 from .samples import sample_mesh as sample_mesh
 from .severity import corrupt as corrupt
 
@@ -20,6 +20,7 @@ __all__ = [
     'apply_filter',
     'filter_info',
     'install',
+    'uninstall',
     'list_filters',
     'ground_truth',
     'history',
