@@ -17,9 +17,11 @@ depends on the order of the inputs, the number of workers or the machine.
 
 pymeshlab remembers the last values some of its filters were called with (isotropic
 remeshing, quadric decimation, ...) and uses them as the defaults of later calls in the same
-process, even on another MeshSet. A step therefore passes every parameter explicitly: those
-it does not set take pymeshlab's pristine defaults, read once in a fresh subprocess
-(:func:`pymeshlab_defaults`); lengths among them stay relative.
+process, even on another MeshSet, and even in a fresh process its default-reporting call is
+not a reliable source. A step therefore passes every parameter explicitly: those it does not
+set take pymeshlab's pristine defaults from the table shipped for the installed pymeshlab
+(:func:`pymeshlab_defaults`, :mod:`nm_filters.pristine_defaults`); lengths among them stay
+relative.
 
 Files: JSON (read and written) and TOML (read only: ``tomllib``, or ``tomli`` on Python
 3.10), both with ``schema = 1``::
@@ -43,8 +45,8 @@ from typing import Any, Iterable, Mapping
 
 import pymeshlab
 
-from . import pymeshlab_params, registry
-from .errors import NMFilterError, ParameterError, UnknownFilterError
+from . import pristine_defaults, pymeshlab_params, registry
+from .errors import ParameterError, UnknownFilterError
 from .randomness import child_seed
 
 __all__ = ["SCHEMA", "Percent", "Absolute", "percent", "absolute", "Step", "Pipeline",
@@ -418,46 +420,23 @@ class Pipeline:
                     elif not params[seed_param]:
                         raise ParameterError(step.filter, "0 makes pymeshlab seed from the clock; "
                                              "leave it out to get a derived seed", seed_param)
-                for name, value in defaults.get(step.filter, {}).items():
-                    params.setdefault(name, pymeshlab_arguments({name: _decode(value)})[name])
+                for name, value in pristine_defaults.arguments(defaults.get(step.filter, {})).items():
+                    params.setdefault(name, value)
                 values = _pymeshlab_values(ms, step, params)
                 record["seed"] = params.get(seed_param) if seed_param else None
-                record["resolved"] = {k: _plain(v) for k, v in values.items()}
+                record["resolved"] = pymeshlab_params.plain(values)
             registry.apply_filter(ms, step.filter, **params)
             done.append(record)
         return done
 
 
-_PROBE_SCRIPT = r"""
-import json, sys
-import pymeshlab
-out = {}
-for name in json.loads(sys.argv[1]):
-    print("\n@@filter " + name, flush=True)
-    pymeshlab.print_filter_parameter_list(name)  # C++ output: 'name : type = value' lines
-    probes = []
-    for size, subdiv in ((1.0, 2), (7.0, 3)):  # meshes differing in size and in resolution
-        ms = pymeshlab.MeshSet()
-        ms.create_sphere(subdiv=subdiv)
-        ms.compute_matrix_from_scaling_or_normalization(axisx=size, uniformflag=True)
-        values = ms.filter_parameter_values(name)
-        probes.append([ms.current_mesh().bounding_box().diagonal(),
-                       {k: v for k, v in values.items() if isinstance(v, (bool, int, float, str))}])
-    out[name] = probes
-sys.stdout.flush()
-print("\n@@json " + json.dumps(out), flush=True)
-"""
-_defaults_cache: dict = {}
-
-
 def pymeshlab_defaults(filters: Iterable[str]) -> dict:
     """pymeshlab's pristine default parameters of ``filters``, as plain data.
 
-    Read in a fresh Python process (pymeshlab replaces some defaults by the values of the
-    last call in the same process), on two probe meshes of different size and resolution: a
-    ``PercentageValue`` parameter comes back as ``{"percent": p}``; a parameter whose default
-    depends on the mesh in another way, or is not a plain number, bool or text, is left out
-    (pymeshlab computes it on the mesh). Cached per process.
+    From the table shipped for the installed pymeshlab (:mod:`nm_filters.pristine_defaults`:
+    the same in every process; a length is ``{"percent": p}``, resolved on each mesh; a
+    parameter whose default depends on the mesh in another way is left out, pymeshlab computes
+    it on the mesh). With a pymeshlab version that has no table, a warning and a fresh process.
 
     Examples
     --------
@@ -465,39 +444,7 @@ def pymeshlab_defaults(filters: Iterable[str]) -> dict:
     ...     "meshing_isotropic_explicit_remeshing"]["targetlen"]
     {'percent': 1.0}
     """
-    import subprocess
-    import sys
-    wanted = sorted(set(filters) - set(_defaults_cache))
-    if wanted:
-        done = subprocess.run([sys.executable, "-c", _PROBE_SCRIPT, json.dumps(wanted)],
-                              capture_output=True, text=True, check=False)
-        marker = done.stdout.rfind("@@json ")
-        if done.returncode or marker < 0:
-            raise NMFilterError("pipeline", "could not read pymeshlab's default parameters: "
-                                + (done.stderr.strip().splitlines() or ["no output"])[-1])
-        probes = json.loads(done.stdout[marker + len("@@json "):])
-        percent_params = _percent_parameters(done.stdout[:marker])
-        for name in wanted:
-            (small_diag, small), (large_diag, large) = probes[name]
-            fixed = {}
-            for param, value in small.items():
-                if param in percent_params.get(name, ()):
-                    fixed[param] = {"percent": float(f"{100.0 * value / small_diag:.6g}")}
-                elif large.get(param) == value:
-                    fixed[param] = value
-            _defaults_cache[name] = fixed
-    return {name: dict(_defaults_cache[name]) for name in filters}
-
-
-def _percent_parameters(text: str) -> dict:
-    found, current = {}, None
-    for line in text.splitlines():
-        if line.startswith("@@filter "):
-            current = line.split(" ", 1)[1].strip()
-            found[current] = set()
-        elif current and " : PercentageValue" in line:
-            found[current].add(line.split(" : ", 1)[0].strip())
-    return found
+    return pristine_defaults.defaults(filters)
 
 
 def pymeshlab_arguments(params: Mapping) -> dict:
@@ -518,10 +465,3 @@ def _pymeshlab_values(ms, step: Step, params: dict) -> dict:
     except pymeshlab.PyMeshLabException as error:
         raise ParameterError(step.filter, str(error).strip(), "params") from None
 
-
-def _plain(value):
-    if isinstance(value, (bool, int, float, str)) or value is None:
-        return value
-    if hasattr(value, "tolist"):
-        return value.tolist()
-    return repr(value)

@@ -44,6 +44,7 @@ import os
 import re
 import sys
 import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -53,7 +54,7 @@ import numpy as np
 from .errors import NMFilterWarning, ParameterError, short_repr, suggest, warn
 
 __all__ = ["Declared", "declared_parameters", "check_parameters", "current_name", "renames",
-           "plain_parameters", "RenamedFilterWarning"]
+           "plain", "RenamedFilterWarning"]
 
 _INT32 = (-2**31, 2**31 - 1)
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
@@ -291,28 +292,33 @@ def current_name(name: str) -> str:
     return new or name
 
 
-def plain_parameters(params: dict) -> dict:
-    """Parameters as JSON-ready data: lengths as ``{"percent": p}`` / ``{"absolute": x}``,
-    arrays as lists, other pymeshlab objects as their text.
+def plain(value):
+    """pymeshlab parameters and values as JSON-ready data, the one conversion nm_filters uses
+    (pipelines' resolved parameters, histories, the table of pristine defaults): lengths as
+    ``{"percent": p}`` / ``{"absolute": x}``, colours as ``{"color": [r, g, b, a]}``, arrays as
+    lists, numpy scalars as Python numbers, tables and sequences element by element, other
+    objects as their text.
 
     Examples
     --------
     >>> import pymeshlab
-    >>> plain_parameters({"targetlen": pymeshlab.PercentageValue(1.5), "iterations": 3})
-    {'targetlen': {'percent': 1.5}, 'iterations': 3}
+    >>> plain({"targetlen": pymeshlab.PercentageValue(1.5), "iterations": np.int64(3), "axis": (1, 0)})
+    {'targetlen': {'percent': 1.5}, 'iterations': 3, 'axis': [1, 0]}
     """
-    out = {}
-    for name, value in params.items():
-        inner = _length_value(value)
-        if inner is not None:
-            kind = "percent" if type(value).__name__ in ("PercentageValue", "Percent") else "absolute"
-            out[name] = {kind: float(inner)}
-        elif isinstance(value, np.ndarray):
-            out[name] = value.tolist()
-        elif isinstance(value, np.generic):
-            out[name] = value.item()
-        elif isinstance(value, (bool, int, float, str, list, tuple)) or value is None:
-            out[name] = list(value) if isinstance(value, tuple) else value
-        else:
-            out[name] = repr(value)
-    return out
+    if isinstance(value, Mapping):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    inner = _length_value(value)
+    if inner is not None:
+        kind = "percent" if type(value).__name__ in ("PercentageValue", "Percent") else "absolute"
+        return {kind: float(inner)}
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (bool, int, float, str)) or value is None:
+        return value
+    if type(value).__name__ == "Color":
+        return {"color": [value.red(), value.green(), value.blue(), value.alpha()]}
+    return repr(value)

@@ -48,6 +48,7 @@ import numpy as np
 from . import meshset
 from ._version import __version__
 from .errors import MeshError
+from .pymeshlab_params import plain
 
 __all__ = ["VERTEX_INDEX", "CLEAN_COORDS", "FACE_INDEX", "stamp", "stamp_before_first_change",
            "positions_before_change", "record", "history", "original_vertex_index", "clean_positions", "write_attributes",
@@ -319,9 +320,9 @@ def record(ms, filter_name: str, params: dict, info: dict) -> None:
     rec = stamp(ms)
     rec.history.append({
         "filter": filter_name,
-        "parameters": _plain(params),
+        "parameters": plain(params),
         "seed": params.get("seed"),
-        "info": _plain(info),
+        "info": plain(info),
         "nm_filters": __version__,
     })
 
@@ -482,16 +483,3 @@ def _removed_mask(count: int, survivors: np.ndarray) -> np.ndarray:
     kept = survivors[(survivors >= 0) & (survivors < count)]
     removed[kept] = False
     return removed
-
-
-def _plain(value):
-    """Make ``value`` JSON-friendly (tuples to lists, numpy scalars and arrays to Python)."""
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return value

@@ -25,7 +25,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 import pymeshlab
 
-from . import meshset, pymeshlab_params, records
+from . import meshset, pristine_defaults, pymeshlab_params, records
 from .errors import MeshError, NMFilterError, ParameterError, UnknownFilterError, short_repr, suggest
 from .randomness import resolve_seed
 from .severity_levels import LEVELS
@@ -499,24 +499,26 @@ def apply_filter(ms, name: str, **params):
 
 def _run_pymeshlab(ms, name: str, params: dict):
     """Run one of pymeshlab's filters: parameters checked against its declarations first
-    (:mod:`nm_filters.pymeshlab_params`), the mesh stamped, the step recorded in the history
+    (:mod:`nm_filters.pymeshlab_params`), those not given taken from the shipped pristine
+    defaults (:mod:`nm_filters.pristine_defaults`), the mesh stamped, the step recorded in the history
     (on the new mesh, after the earlier steps, when the filter makes one)."""
     meshset.check_is_meshset(name, ms)
     pymeshlab_params.check_parameters(name, params, ms)
+    called = pristine_defaults.complete(name, params)   # pymeshlab's own defaults vary by process
     try:
-        resolved = ms.filter_parameter_values(name, **params)
+        resolved = ms.filter_parameter_values(name, **called)
     except pymeshlab.PyMeshLabException as error:
         raise ParameterError(name, _first_line(error)) from None
     before, earlier = ms.current_mesh_id(), records.stamp(ms).history
     try:
-        ms.apply_filter(name, **params)
+        ms.apply_filter(name, **called)
     except pymeshlab.PyMeshLabException as error:
         raise MeshError(name, "pymeshlab: " + _first_line(error)) from None
     record = records.stamp(ms)
     if ms.current_mesh_id() != before and not record.history:
         record.history.extend(copy.deepcopy(earlier))
-    records.record(ms, name, pymeshlab_params.plain_parameters(params),
-                   {"kind": "pymeshlab", "resolved": pymeshlab_params.plain_parameters(resolved)})
+    records.record(ms, name, pymeshlab_params.plain(params),
+                   {"kind": "pymeshlab", "resolved": pymeshlab_params.plain(resolved)})
     return ms
 
 
