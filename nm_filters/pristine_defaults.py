@@ -8,8 +8,8 @@ parameter list says True. nm_filters therefore passes every parameter of a pymes
 taking those the caller leaves out from a table shipped with the package, one per pymeshlab
 version (``nm_filters/data/pymeshlab_defaults/<version>.json``). The table is made by
 ``tools/make_pymeshlab_defaults.py`` (:func:`build_table`): it reads the defaults in many fresh
-processes, on four probe meshes of different size, position, resolution, names and scalar
-values, and refuses any value that ever differed between two processes or from
+processes, on three probe MeshSets (four meshes) of different size, position, resolution,
+names and scalar values, and refuses any value that ever differed between two processes or from
 ``pymeshlab.print_filter_parameter_list``.
 
 A default is kept as plain data (:func:`nm_filters.pymeshlab_params.plain`): numbers, bools,
@@ -147,14 +147,19 @@ def arguments(plain_defaults: Mapping) -> dict:
 
 def complete(filter_name: str, params: Mapping) -> dict:
     """``params`` of a pymeshlab filter call with every parameter they leave out taken from
-    :func:`defaults` (those computed on the mesh stay out).
+    :func:`defaults`, except lengths: pymeshlab computes a default length on each mesh and never
+    reuses one from an earlier call, so those (like the defaults computed on the mesh) stay out
+    and resolve exactly as pymeshlab's own.
 
     Examples
     --------
-    >>> complete("meshing_isotropic_explicit_remeshing", {"iterations": 2})["checksurfdist"]
-    True
+    >>> called = complete("meshing_isotropic_explicit_remeshing", {"iterations": 2})
+    >>> called["checksurfdist"], "targetlen" in called
+    (True, False)
     """
-    return {**arguments(defaults([filter_name])[filter_name]), **params}
+    fixed = {k: v for k, v in defaults([filter_name])[filter_name].items()
+             if not (isinstance(v, Mapping) and "percent" in v)}
+    return {**arguments(fixed), **params}
 
 
 # -- reading the defaults in fresh processes ---------------------------------------------------

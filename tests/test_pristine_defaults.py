@@ -2,8 +2,9 @@
 
 The child processes of these tests get a ``sitecustomize`` that makes pymeshlab lie the way it
 did in some fresh processes (``checksurfdist=False`` for isotropic remeshing), and worse: every
-default ``filter_parameter_values`` reports is wrong, and the filters named in
-``NM_TEST_LIE_FILTERS`` run with their boolean defaults flipped. The outputs must not change.
+default ``filter_parameter_values`` reports is wrong (but lengths, which pymeshlab computes on
+each mesh), and the filters named in ``NM_TEST_LIE_FILTERS`` run with their boolean defaults
+flipped. The outputs must not change.
 """
 
 from __future__ import annotations
@@ -46,9 +47,18 @@ def _wrong(value):
     return value
 
 
+def _is_length(ms, filter_name, param):
+    try:
+        _values(ms, filter_name, **{param: pymeshlab.PercentageValue(0.0)})
+        return True
+    except Exception:
+        return False
+
+
 def filter_parameter_values(self, filter_name, **given):
-    values = _values(self, filter_name, **given)
-    return {k: v if k in given else _wrong(v) for k, v in values.items()}
+    values = _values(self, filter_name, **given)   # lengths are computed on each mesh: no lie
+    return {k: v if k in given or (isinstance(v, float) and _is_length(self, filter_name, k))
+            else _wrong(v) for k, v in values.items()}
 
 
 def apply_filter(self, filter_name, **given):
@@ -166,6 +176,9 @@ def test_a_remembered_call_does_not_leak_into_apply_filter():
     resolved = nm_filters.history(after)[0]["info"]["resolved"]
     assert resolved["adaptive"] is False and resolved["checksurfdist"] is True
     assert (after.current_mesh().vertex_matrix() == before.current_mesh().vertex_matrix()).all()
+    other.meshing_isotropic_explicit_remeshing(iterations=1, targetlen=pymeshlab.PercentageValue(7))
+    resolved = nm_filters.history(nm_filters.apply_filter(sphere(2), REMESH))[0]["info"]["resolved"]
+    assert resolved["targetlen"] == sphere(2).filter_parameter_values(REMESH)["targetlen"]   # 1 %, not 7 %
     other.meshing_isotropic_explicit_remeshing(**pristine_defaults.complete(REMESH, {"iterations": 1}))
 
 
