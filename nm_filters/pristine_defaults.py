@@ -60,6 +60,7 @@ class MissingTableWarning(NMFilterWarning):
     """The installed pymeshlab has no table of pristine defaults in nm_filters."""
 
 
+@lru_cache(maxsize=1)
 def pymeshlab_version() -> str:
     """The installed pymeshlab's version (read without importing it)."""
     from .outputs import installed_version
@@ -112,15 +113,18 @@ def defaults(filters: Iterable[str]) -> dict:
     False
     """
     filters = list(filters)
-    known = (table() or {}).get("filters", {})
+    shipped = table()
+    known = (shipped or {}).get("filters", {})
     missing = sorted({f for f in filters if f not in known} - set(_read_cache))
     if missing:
-        where = table_path()
-        warn("pymeshlab", f"version {pymeshlab_version()} has no table of pristine defaults for "
-             f"{', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''} in nm_filters "
-             f"({where.name} in {where.parent}); reading them in a fresh process, whose answers "
-             "pymeshlab does not always give the same (tools/make_pymeshlab_defaults.py makes a "
-             "table)", category=MissingTableWarning)
+        if not _read_cache:   # one warning a process
+            where = table_path()
+            warn("pymeshlab", (f"version {pymeshlab_version()} has no table of pristine defaults in "
+                               f"nm_filters ({where.name} in {where.parent})" if shipped is None else
+                               f"the table of pristine defaults has no {', '.join(missing)}")
+                 + "; reading them in a fresh process, whose answers pymeshlab does not always give "
+                 "the same (docs/pipelines.md; tools/make_pymeshlab_defaults.py makes a table)",
+                 category=MissingTableWarning)
         _read_cache.update({name: entry["defaults"]
                             for name, entry in derive(read_processes(missing)[0]).items()})
     return {f: dict(known[f]["defaults"] if f in known else _read_cache[f]) for f in filters}

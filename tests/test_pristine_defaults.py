@@ -22,6 +22,7 @@ import pytest
 
 from helpers import sphere
 from nm_filters import pristine_defaults
+from nm_filters.errors import NMFilterError
 from nm_filters.mlx import save_mlx
 from nm_filters.pipeline import Pipeline, Step, percent, pymeshlab_defaults
 from nm_filters.pymeshlab_params import plain
@@ -186,11 +187,36 @@ def test_the_shipped_table_is_what_pymeshlab_reads_now():
     """Two fresh processes (the table itself was read in 24), checked against the printed lists."""
     shipped = pristine_defaults.table(pristine_defaults.pymeshlab_version())
     assert shipped is not None, "no table for the installed pymeshlab: run tools/make_pymeshlab_defaults.py"
-    fresh = pristine_defaults.build_table(processes=2, jobs=2)
-    assert fresh["filters"] == shipped["filters"]
-    assert sorted(shipped["filters"]) == sorted(pymeshlab.filter_list())
-    assert shipped["processes"] >= 20
+    assert sorted(shipped["filters"]) == sorted(pymeshlab.filter_list()) and shipped["processes"] >= 20
     assert pristine_defaults.table_text(shipped) == pristine_defaults.table_path().read_text(encoding="utf-8")
+    out = _python([str(ROOT / "tools" / "make_pymeshlab_defaults.py"), "--processes", "2", "--check"])
+    assert out.strip().endswith(": fresh")
+
+
+@pytest.fixture(scope="module")
+def one_read():
+    return pristine_defaults.read_processes([REMESH], processes=1)[0]
+
+
+def test_a_value_that_differs_between_processes_is_refused(one_read, monkeypatch):
+    other = json.loads(json.dumps(one_read))
+    other[REMESH]["probes"][1]["values"]["checksurfdist"] = False
+    monkeypatch.setattr(pristine_defaults, "read_processes", lambda *a, **k: [one_read, one_read, other])
+    with pytest.raises(NMFilterError, match=rf"{REMESH}: process 3 read other defaults than process 1 "
+                                            r"\(checksurfdist\)"):
+        pristine_defaults.build_table([REMESH], processes=3)
+
+
+def test_a_value_that_differs_from_the_printed_list_is_refused(one_read, monkeypatch):
+    printed = json.loads(json.dumps(one_read))
+    printed[REMESH]["declared"]["checksurfdist"] = ["bool", "False"]
+    printed[REMESH]["declared"]["targetlen"] = ["percent", "2%"]
+    monkeypatch.setattr(pristine_defaults, "read_processes", lambda *a, **k: [printed, printed])
+    with pytest.raises(NMFilterError) as error:
+        pristine_defaults.build_table([REMESH], processes=2)
+    assert "2 default(s) are not reliable, no table written" in str(error.value)
+    assert "parameter 'checksurfdist': the table's True is not the printed default False" in str(error.value)
+    assert "parameter 'targetlen': the table's {'percent': 1.0} is not the printed default 2%" in str(error.value)
 
 
 def test_lengths_are_pymeshlab_percentages_of_each_parameters_own_range():
@@ -224,10 +250,12 @@ def test_another_pymeshlab_version_warns_once_and_reads_a_fresh_process(monkeypa
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
         first = pristine_defaults.defaults([REMESH])
-        second = pristine_defaults.defaults([REMESH])
+        second = pristine_defaults.defaults([REMESH, "compute_normal_per_vertex"])
     assert [issubclass(w.category, pristine_defaults.MissingTableWarning) for w in seen] == [True]
-    assert "0.0.test has no table" in str(seen[0].message)
-    assert first == second == {REMESH: pristine_defaults.table("2025.7.post1")["filters"][REMESH]["defaults"]}
+    assert str(seen[0].message).startswith("pymeshlab: version 0.0.test has no table of pristine defaults")
+    shipped = pristine_defaults.table("2025.7.post1")["filters"]
+    assert first == {REMESH: shipped[REMESH]["defaults"]}
+    assert second == {name: shipped[name]["defaults"] for name in (REMESH, "compute_normal_per_vertex")}
 
 
 def test_colours_are_plain_data_the_same_in_every_process():
