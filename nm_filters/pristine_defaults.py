@@ -38,10 +38,7 @@ from __future__ import annotations
 import json
 import math
 import os
-import subprocess
 import sys
-import tempfile
-from concurrent.futures import ThreadPoolExecutor
 from functools import lru_cache
 from pathlib import Path
 from typing import Iterable, Mapping
@@ -176,6 +173,9 @@ _CHILD = ("import json, sys\n"
 def read_processes(filters: Iterable[str], processes: int = 1, jobs: int = 1) -> list[dict]:
     """What ``processes`` fresh Python processes (``jobs`` at a time) read of the defaults of
     ``filters``: one raw probe result per process (see :func:`derive`)."""
+    import subprocess
+    import tempfile
+    from concurrent.futures import ThreadPoolExecutor
     filters = sorted(set(filters))
     env = dict(os.environ)
     root = str(Path(__file__).resolve().parent.parent)   # the child imports this very nm_filters

@@ -25,7 +25,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 import pymeshlab
 
-from . import meshset, pristine_defaults, pymeshlab_params, records
+from . import meshset, pymeshlab_params, records
 from .errors import MeshError, NMFilterError, ParameterError, UnknownFilterError, short_repr, suggest
 from .randomness import resolve_seed
 from .severity_levels import LEVELS
@@ -504,6 +504,7 @@ def _run_pymeshlab(ms, name: str, params: dict):
     (on the new mesh, after the earlier steps, when the filter makes one)."""
     meshset.check_is_meshset(name, ms)
     pymeshlab_params.check_parameters(name, params, ms)
+    from . import pristine_defaults   # imported at the first pymeshlab filter: json and the table
     called = pristine_defaults.complete(name, params)   # pymeshlab's own defaults vary by process
     try:
         resolved = ms.filter_parameter_values(name, **called)
