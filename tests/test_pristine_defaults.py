@@ -82,12 +82,12 @@ def liar(tmp_path_factory):
     return folder
 
 
-def _python(args, *, lie_dir=None, cwd=None, lie_filters=(REMESH, "meshing_repair_non_manifold_edges")):
+def _python(args, *, lie_dir=None, lie_filters=(REMESH, "meshing_repair_non_manifold_edges")):
     env = dict(os.environ)
     path = [str(lie_dir)] if lie_dir else []
     env["PYTHONPATH"] = os.pathsep.join(path + [str(ROOT)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
     env["NM_TEST_LIE_FILTERS"] = ",".join(lie_filters)
-    done = subprocess.run([sys.executable, *args], capture_output=True, text=True, env=env, cwd=cwd, timeout=600)
+    done = subprocess.run([sys.executable, *args], capture_output=True, text=True, env=env, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     return done.stdout
 
@@ -116,7 +116,7 @@ def test_a_pipeline_run_does_not_change_when_pymeshlab_lies(liar, meshes, tmp_pa
     outputs = []
     for lie_dir, out in ((None, tmp_path / "honest"), (liar, tmp_path / "lied")):
         _python(["-m", "nm_filters", "run", "remesh_then_noise", "--input", str(meshes),
-                 "--output", str(out), "--jobs", "1", "--quiet"], lie_dir=lie_dir)
+                 "--output", str(out), "--jobs", "2", "--quiet"], lie_dir=lie_dir)
         outputs.append(_files(out))
     honest, lied = outputs
     assert len(honest) == 7 and honest == lied   # meshes, sidecars, ground truth, manifest
