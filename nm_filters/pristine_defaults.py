@@ -195,10 +195,10 @@ def read_processes(filters: Iterable[str], processes: int = 1, jobs: int = 1) ->
 
 
 def _probe_meshes() -> list:
-    """Four MeshSets whose defaults a mesh-independent parameter shares: the 1 x 1 x 1 cube of
+    """Three MeshSets on which a mesh-independent default is the same: the 1 x 1 x 1 cube of
     pymeshlab's printed lists; a sphere (diagonal 2√3, quality x per vertex, y per face); a
-    cube then a sphere 7 times larger, moved by (3, -2, 5), its own qualities (two meshes, the
-    current one second). Every parameter of their making is given."""
+    cube then a sphere 7 times larger, moved by (3, -2, 5), with its own qualities (two meshes,
+    the current one second). Every parameter of their making is given."""
     import pymeshlab
 
     from .samples import pymeshlab_folder
