@@ -3,7 +3,10 @@
 An ``.mlx`` file names filters and parameters as MeshLab's GUI does ("Remeshing:
 Isotropic Explicit Remeshing", ``TargetLen``) and freezes every length as an absolute
 value, storing the bounding-box diagonal of the mesh it was recorded on as the
-parameter's ``max``. Only pymeshlab filters can appear in it.
+parameter's ``max``. MeshLab writes only its own filters in it; :func:`load_mlx` also takes an
+nm filter by its name (``<filter name="apply_coord_noise_gaussian">``, for ``nm-meshlabserver``
+scripts; MeshLab cannot read those) and the filter names of MeshLab 1.2–2016.12
+(:mod:`nm_filters.legacy_filters`).
 
 * :func:`load_mlx` maps GUI names to pymeshlab's Python names (the GUI name lowercased,
   non-alphanumerics as ``_``, then pymeshlab's own rename table ``keys.txt``) and refuses
@@ -29,9 +32,10 @@ from pathlib import Path
 import pymeshlab
 
 from .errors import NMFilterError, ParameterError, UnknownFilterError
+from .legacy_filters import legacy_step, unknown_filter_hint
 from .pipeline import Percent, Pipeline, Step, absolute, percent, pymeshlab_arguments
 from .pymeshlab_params import renames
-from .registry import list_filters, pymeshlab_filter_names
+from .registry import is_nm_filter, list_filters, pymeshlab_filter_names
 
 __all__ = ["load_mlx", "save_mlx", "python_filter_name"]
 
@@ -112,7 +116,9 @@ def load_mlx(path, *, lengths: str = "relative", seed: int = 0, name: str | None
     Raises
     ------
     UnknownFilterError
-        If any filter of the file is unknown to pymeshlab (nothing is returned, nothing runs).
+        If any filter of the file is neither a pymeshlab filter (by today's or an old MeshLab
+        name) nor an nm filter, or is an old filter without a faithful successor (nothing is
+        returned, nothing runs).
 
     Examples
     --------
@@ -134,7 +140,14 @@ def load_mlx(path, *, lengths: str = "relative", seed: int = 0, name: str | None
     steps, unknown = [], []
     for element in root:
         gui = element.get("name", "")
+        old = (legacy_step(element, lengths, read_value=_read_value, todays_name=python_filter_name)
+               if element.tag == "filter" else None)
+        if old is not None:   # a MeshLab 1.2–2016.12 name (nm_filters.legacy_filters)
+            steps += old
+            continue
         python = python_filter_name(gui) if element.tag == "filter" else None
+        if python is None and element.tag == "filter" and is_nm_filter(gui):
+            python = gui
         if python is None:
             unknown.append(gui or f"<{element.tag}>")
             continue
@@ -143,7 +156,8 @@ def load_mlx(path, *, lengths: str = "relative", seed: int = 0, name: str | None
         steps.append(Step(python, params))
     if unknown:
         raise UnknownFilterError(unknown[0], f"{path.name}: pymeshlab does not know the filter(s) "
-                                 + ", ".join(repr(u) for u in unknown) + "; nothing was run")
+                                 + ", ".join(repr(u) for u in unknown) + unknown_filter_hint(unknown[0])
+                                 + "; nothing was run")
     if not steps:
         raise NMFilterError("load_mlx", f"{path} holds no filter")
     return Pipeline.chain(steps, seed=seed, name=name if name is not None else path.stem)
