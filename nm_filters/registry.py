@@ -629,8 +629,8 @@ def apply_filter(ms, name: str, **params):
 def _run_pymeshlab(ms, name: str, params: dict):
     """Run one of pymeshlab's filters: parameters checked against its declarations first
     (:mod:`nm_filters.pymeshlab_params`), those not given taken from the shipped pristine
-    defaults (:mod:`nm_filters.pristine_defaults`), the mesh stamped, the step recorded in the history
-    (on the new mesh, after the earlier steps, when the filter makes one)."""
+    defaults (:mod:`nm_filters.pristine_defaults`), the mesh stamped, the step recorded in the
+    history (on the new mesh, after the earlier steps, when the filter makes one)."""
     meshset.check_is_meshset(name, ms)
     pymeshlab_params.check_parameters(name, params, ms)
     from . import pristine_defaults   # imported at the first pymeshlab filter: json and the table
