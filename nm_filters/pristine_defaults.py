@@ -59,9 +59,21 @@ class MissingTableWarning(NMFilterWarning):
 
 @lru_cache(maxsize=1)
 def pymeshlab_version() -> str:
-    """The installed pymeshlab's version (read without importing it)."""
-    from .outputs import installed_version
-    return installed_version("pymeshlab")
+    """The installed pymeshlab's version, read without importing it: from the name of its
+    ``pymeshlab-<version>.dist-info`` folder, else ``importlib.metadata`` (≈ 15 ms more).
+
+    Examples
+    --------
+    >>> from importlib import metadata
+    >>> pymeshlab_version() == metadata.version("pymeshlab")
+    True
+    """
+    from .samples import pymeshlab_folder
+    found = list(pymeshlab_folder().parent.glob("pymeshlab-*.dist-info"))
+    if len(found) == 1:
+        return found[0].name[len("pymeshlab-"):-len(".dist-info")]
+    from importlib import metadata
+    return metadata.version("pymeshlab")
 
 
 def table_path(version: str | None = None) -> Path:
@@ -201,9 +213,9 @@ def _probe_meshes() -> list:
     the current one second). Every parameter of their making is given."""
     import pymeshlab
 
-    from .samples import pymeshlab_folder
+    from .samples import sample_folder
     cube = pymeshlab.MeshSet()
-    cube.load_new_mesh(str(pymeshlab_folder() / "tests" / "sample_meshes" / "cube.obj"))
+    cube.load_new_mesh(str(sample_folder() / "cube.obj"))
     small = pymeshlab.MeshSet()
     small.create_sphere(radius=1.0, subdiv=2)
     _qualities(small, "x", "y0")
