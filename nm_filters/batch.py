@@ -110,6 +110,18 @@ def find_inputs(sources, output_dir=None) -> list[tuple[Path, str]]:
     return found
 
 
+def _refuse_inputs_inside_output(inputs, output_dir: Path) -> None:
+    """Refuse an input folder that is the output folder or inside it: the files of the output
+    folder are never taken as inputs, so such a folder would give none."""
+    out = output_dir.resolve()
+    for source in inputs:
+        source = Path(source)
+        if source.is_dir() and (source.resolve() == out or out in source.resolve().parents):
+            where = "is" if source.resolve() == out else "is inside"
+            raise ParameterError("run", f"the input folder {source} {where} the output folder {output_dir}, "
+                                 "whose files are never taken as inputs; choose another --output", "output")
+
+
 def _named_task(out: str, name: str, variant: str, digest, pipeline: Pipeline, error: str) -> dict:
     """A task that fails before it starts (``output_error``), e.g. an output name too long."""
     return {"input_name": name, "input_sha256": digest, "variant": variant, "output": out,
@@ -448,6 +460,8 @@ def run_batch(pipeline, inputs, output_dir, *, jobs: int = 1, scheduler: str | N
     check_executor(jobs, scheduler)
     pipeline.validate()
     output_dir = Path(output_dir)
+    inputs = list(inputs)
+    _refuse_inputs_inside_output(inputs, output_dir)
     found = find_inputs(inputs, output_dir)
     if not found:
         raise ParameterError("run", "no mesh files in the inputs (looked for "

@@ -10,7 +10,7 @@ import argparse
 import re
 from pathlib import Path
 
-from .limits import Limits
+from .limits import MIN_MEMORY, Limits, size_text
 
 __all__ = ["FORMATS", "add_arguments", "add_limit_arguments", "limits_from_args"]
 
@@ -90,13 +90,23 @@ def _memory_size(text: str) -> int:
 
     Examples
     --------
-    >>> _memory_size("1.5G"), _memory_size("500M"), _memory_size("4096")
-    (1610612736, 524288000, 4096)
+    >>> _memory_size("1.5G"), _memory_size("500M"), _memory_size("134217728")
+    (1610612736, 524288000, 134217728)
+    >>> _memory_size("1K")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: '1K' is 1 KB, below what a worker process holds before its first task (about 85 MB): every task would be stopped; give at least 128 MB (a bare number is bytes: 4G, 500M)
     """
     match = re.fullmatch(r"\s*(\d+(?:\.\d*)?)\s*([kmgt]?)b?\s*", text.lower())
     if not match or float(match[1]) <= 0:
         raise argparse.ArgumentTypeError(f"expected a size such as 4G or 500M, got {text!r}")
-    return int(float(match[1]) * 1024 ** "bkmgt".index(match[2] or "b"))
+    size = int(float(match[1]) * 1024 ** "bkmgt".index(match[2] or "b"))
+    if size < MIN_MEMORY:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is {size_text(size)}, below what a worker process holds before its first task "
+            f"(about 85 MB): every task would be stopped; give at least {size_text(MIN_MEMORY)} "
+            "(a bare number is bytes: 4G, 500M)")
+    return size
 
 
 def limits_from_args(args) -> Limits:

@@ -6,7 +6,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Limits"]
+__all__ = ["Limits", "size_text", "MIN_MEMORY"]
+
+#: The smallest ``max_memory`` accepted: a worker process that has imported pymeshlab and
+#: nm_filters holds about 85 MB before its first task, so a lower limit fails every task.
+MIN_MEMORY = 128 * 2 ** 20
 
 
 @dataclass(frozen=True)
@@ -35,3 +39,18 @@ class Limits:
     recycle_growth: int | None = 100 * 2 ** 20
     task_timeout: float | None = None
     max_memory: int | None = None
+
+
+def size_text(size: int) -> str:
+    """A byte count as people write it: the largest unit that leaves at least 1, three
+    significant digits at most.
+
+    Examples
+    --------
+    >>> size_text(1024), size_text(500 * 2 ** 20), size_text(1536 * 2 ** 20), size_text(100)
+    ('1 KB', '500 MB', '1.5 GB', '100 B')
+    """
+    for power, unit in ((4, "TB"), (3, "GB"), (2, "MB"), (1, "KB")):
+        if size >= 1024 ** power:
+            return f"{size / 1024 ** power:.3g} {unit}"
+    return f"{size} B"

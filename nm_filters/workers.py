@@ -27,7 +27,7 @@ from collections import deque
 from multiprocessing import current_process, get_all_start_methods, get_context
 from multiprocessing.connection import wait
 
-from .limits import Limits
+from .limits import Limits, size_text
 
 __all__ = ["Limits", "WorkerSlot", "local_results", "dask_results", "DIED"]
 
@@ -215,7 +215,7 @@ def lost_error(why: str, limits: Limits) -> str:
                 f"{limits.task_timeout:g} s) and was stopped")
     if why == "memory":
         return (f"MemoryLimit: the task's worker went above the memory limit (--max-memory "
-                f"{limits.max_memory / 2 ** 20:.0f} MB) and was stopped")
+                f"{size_text(limits.max_memory)}) and was stopped")
     return DIED
 
 

@@ -1,0 +1,53 @@
+"""The batch engine and the one-mesh commands at their edges (issue 19, item 4): links out of
+the output folder, names two outputs share, the run lock, a dead coordinator, SIGTERM, a full
+disk, crashes in pymeshlab, files ``apply`` did not make, and what is reported."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import pymeshlab
+import pytest
+
+from nm_filters.batch import run_batch
+from nm_filters.batch_options import add_limit_arguments, limits_from_args
+from nm_filters.errors import ParameterError
+from nm_filters.pipeline import Pipeline, Step
+from nm_filters.workers import Limits, lost_error
+
+NOISE = Pipeline({"g": [Step("apply_coord_noise_gaussian", {"sigma": 0.3})]}, seed=5, name="noise")
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("inputs")
+    for name, subdiv in [("ball.ply", 2), ("orb.ply", 1)]:
+        ms = pymeshlab.MeshSet()
+        ms.create_sphere(subdiv=subdiv)
+        ms.save_current_mesh(str(folder / name))
+    return folder
+
+
+# --- what is reported ---------------------------------------------------------------------
+
+def test_a_memory_limit_is_reported_in_the_unit_it_was_given():
+    assert "(--max-memory 1.5 GB)" in lost_error("memory", Limits(max_memory=1536 << 20))
+    assert "(--max-memory 700 MB)" in lost_error("memory", Limits(max_memory=700 << 20))
+
+
+def test_a_memory_limit_below_what_a_worker_needs_is_refused_saying_so(capsys):
+    parser = argparse.ArgumentParser()
+    add_limit_arguments(parser)
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--max-memory", "1K"])
+    assert "'1K' is 1 KB, below what a worker process holds" in capsys.readouterr().err
+    assert limits_from_args(parser.parse_args(["--max-memory", "500M"])).max_memory == 500 << 20
+
+
+def test_an_output_folder_that_is_the_input_folder_is_named_as_the_fault(inputs, tmp_path):
+    with pytest.raises(ParameterError, match=r"the input folder .* is the output folder .*choose another --output"):
+        run_batch(NOISE, [inputs], inputs, show_progress=False)
+    with pytest.raises(ParameterError, match="is inside the output folder"):
+        run_batch(NOISE, [inputs], inputs.parent, show_progress=False)
+    assert sorted(p.name for p in inputs.iterdir()) == ["ball.ply", "orb.ply"]
