@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
 import json
 import os
 import shutil
@@ -44,7 +45,7 @@ from .progress import progress
 from .workers import Limits, dask_results, local_results
 
 __all__ = ["MESH_SUFFIXES", "MANIFEST", "BatchSummary", "find_inputs", "plan",
-           "manifest_row", "run_task", "run_tasks", "check_executor", "run_batch", "read_manifest", "run_from_args",
+           "manifest_row", "run_lock", "run_task", "run_tasks", "check_executor", "run_batch", "read_manifest", "run_from_args",
            "script_main"]
 
 MESH_SUFFIXES = {".obj", ".ply", ".off", ".stl", ".tri", ".asc", ".xyz", ".pts", ".3ds",
@@ -315,21 +316,73 @@ def _write_manifest(output_dir: Path, rows: list[dict]) -> None:
     os.replace(tmp, output_dir / MANIFEST)
 
 
-def _acquire(output_dir: Path) -> Path:
+@contextlib.contextmanager
+def run_lock(output_dir):
+    """Hold the lock of ``output_dir`` for a run: one run per output folder at a time.
+
+    An operating-system lock (``flock``) on ``.nm-run.lock`` in the folder, which the kernel
+    releases when its holder dies, however it dies: a lock file left by a killed run is taken
+    over by the next run, and runs that start at once over it never hold it together (the
+    file is unlinked only by its holder, which a run checks after locking). While one run
+    holds it, another is refused at once with an :class:`~nm_filters.errors.NMFilterError`
+    "another run is writing into DIR". The file is opened without following a symbolic link
+    (one is refused). A file system without ``flock`` (some network ones) refuses the run.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> with run_lock(folder):
+    ...     with run_lock(folder):
+    ...         pass  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    nm_filters.errors.NMFilterError: run: another run (pid ...) is writing into ...
+    """
+    import fcntl
+    output_dir = Path(output_dir)
     lock = output_dir / _LOCK_FILE
-    try:
-        fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-    except FileExistsError:
+    while True:
         try:
-            pid = int(lock.read_text() or 0)
-            os.kill(pid, 0)
-        except (ValueError, ProcessLookupError, PermissionError):
-            lock.unlink(missing_ok=True)  # left by a run that was killed
-            return _acquire(output_dir)
-        raise NMFilterError("run", f"another run (pid {pid}) is writing into {output_dir}") from None
-    with os.fdopen(fd, "w") as handle:
-        handle.write(str(os.getpid()))
-    return lock
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+        except OSError as error:
+            raise NMFilterError("run", f"cannot open the lock file {lock}: {error.strerror or error} "
+                                "(a symbolic link is never followed)") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as error:
+            os.close(fd)
+            if error.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise NMFilterError("run", f"cannot lock {lock}: {error.strerror or error}") from None
+            holder = _lock_holder(lock)
+            raise NMFilterError("run", f"another run{holder} is writing into {output_dir}") from None
+        try:
+            same = os.fstat(fd).st_ino == os.stat(lock, follow_symlinks=False).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)   # the holder before us unlinked it after we opened it: lock the new one
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, str(os.getpid()).encode())
+        yield lock
+    finally:
+        with contextlib.suppress(OSError):
+            lock.unlink()   # while still locked: whoever locks the unlinked file sees it is stale
+        os.close(fd)
+
+
+def _lock_holder(lock: Path) -> str:
+    try:
+        fd = os.open(lock, os.O_RDONLY | os.O_NOFOLLOW)
+        try:
+            text = os.read(fd, 32).decode().strip()
+        finally:
+            os.close(fd)
+    except (OSError, UnicodeDecodeError):
+        return ""
+    return f" (pid {text})" if text.isdigit() else ""
 
 
 def _task_files(task: dict) -> list[str]:
@@ -526,8 +579,7 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
     limits = limits or Limits()
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
-    lock = _acquire(output_dir)
-    try:
+    with run_lock(output_dir):
         named = [t for t in tasks if not t.get("output_error")]
         _clean_leftovers(output_dir, named)
         previous = read_manifest(output_dir)
@@ -562,8 +614,6 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
                     summary.failures.append((row["output"], row["error"]))
         _write_manifest(output_dir, [rows[t["output"]] for t in tasks])
         _clean_leftovers(output_dir, named)   # of workers killed by a limit, or lost on Dask
-    finally:
-        lock.unlink(missing_ok=True)
     summary.failures.sort()
     summary.seconds = time.perf_counter() - start
     return rows, summary

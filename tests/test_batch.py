@@ -259,8 +259,7 @@ def test_refusals_before_anything_runs(inputs, tmp_path):
 def test_another_live_run_in_the_same_folder_is_refused(inputs, tmp_path):
     out = tmp_path / "out"
     out.mkdir()
-    (out / ".nm-run.lock").write_text(str(os.getpid()))
-    with pytest.raises(NMFilterError, match="another run"):
+    with batch.run_lock(out), pytest.raises(NMFilterError, match=f"another run .pid {os.getpid()}. is writing into"):
         run_batch(SMALL, [inputs], out, show_progress=False)
 
 

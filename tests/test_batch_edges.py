@@ -12,7 +12,7 @@ import pytest
 
 from nm_filters.batch import run_batch
 from nm_filters.batch_options import add_limit_arguments, limits_from_args
-from nm_filters.errors import ParameterError
+from nm_filters.errors import NMFilterError, ParameterError
 from nm_filters.pipeline import Pipeline, Step
 from nm_filters.workers import Limits, lost_error
 
@@ -51,3 +51,62 @@ def test_an_output_folder_that_is_the_input_folder_is_named_as_the_fault(inputs,
     with pytest.raises(ParameterError, match="is inside the output folder"):
         run_batch(NOISE, [inputs], inputs.parent, show_progress=False)
     assert sorted(p.name for p in inputs.iterdir()) == ["ball.ply", "orb.ply"]
+
+
+# --- the run lock -------------------------------------------------------------------------
+
+def _contend(folder: str, barrier, results) -> None:
+    """One of several runs starting at once: take the lock, and while holding it, make sure
+    nobody else holds it (an exclusive marker file), then let go."""
+    import os
+    import time
+    from nm_filters.batch import run_lock
+    from nm_filters.errors import NMFilterError
+    barrier.wait()
+    try:
+        with run_lock(folder):
+            try:
+                marker = os.open(os.path.join(folder, "holder"), os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            except FileExistsError:
+                results.put("two holders")
+                return
+            time.sleep(0.02)    # others try now; the check does not depend on how long
+            os.close(marker)
+            os.unlink(os.path.join(folder, "holder"))
+            results.put("held")
+    except NMFilterError as error:
+        results.put("refused" if str(error).startswith("run: another run") and str(error).endswith(f"is writing into {folder}")
+                    else str(error))
+
+
+def test_runs_starting_at_once_over_a_dead_runs_lock_never_hold_it_together(tmp_path):
+    import multiprocessing
+    context = multiprocessing.get_context("fork")
+    seen = []
+    for trial in range(15):
+        folder = tmp_path / f"t{trial}"
+        folder.mkdir()
+        (folder / ".nm-run.lock").write_text("999999999")   # left by a process that is gone
+        barrier, results = context.Barrier(4), context.Queue()
+        runs = [context.Process(target=_contend, args=(str(folder), barrier, results)) for _ in range(4)]
+        for run in runs:
+            run.start()
+        outcome = sorted(results.get(timeout=60) for _ in runs)
+        for run in runs:
+            run.join()
+        seen.append(outcome)
+        assert set(outcome) <= {"held", "refused"} and "held" in outcome, outcome
+        assert sorted(p.name for p in folder.iterdir()) == []   # the holder took its lock file away
+    assert any("refused" in outcome for outcome in seen)   # they did start together
+
+
+def test_the_lock_file_is_never_followed_out_of_the_folder(tmp_path):
+    from nm_filters.batch import run_lock
+    outside = tmp_path / "outside.txt"
+    outside.write_text("mine\n")
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / ".nm-run.lock").symlink_to(outside)
+    with pytest.raises(NMFilterError, match="lock file .* symbolic link"):
+        with run_lock(tmp_path / "out"):
+            pass
+    assert outside.read_text() == "mine\n"
