@@ -38,7 +38,8 @@ from pathlib import Path
 from .batch_options import FORMATS, add_arguments, limits_from_args
 from .errors import NMFilterError, ParameterError, run_guarded
 from .loading import load
-from .outputs import file_sha256, further_outputs, ground_truth_path, save_result, sidecar_path, temporary_of
+from .outputs import (file_sha256, further_outputs, ground_truth_path, open_new, save_result, sidecar_path,
+                      temporary_of)
 from .pipeline import Pipeline, pymeshlab_defaults
 from .pipeline_files import load_pipeline
 from .progress import progress
@@ -310,9 +311,25 @@ def _append_row(handle, row: dict) -> None:
     handle.flush()
 
 
+def _refuse_links(output_dir: Path) -> None:
+    """A run never writes through a symbolic link: the manifest being one is refused (its
+    other files are written under temporary names and renamed over whatever is there)."""
+    path = output_dir / MANIFEST
+    if path.is_symlink():
+        raise NMFilterError("run", f"{path} is a symbolic link (to {os.readlink(path)}): a run never "
+                            "writes through one; remove it or choose another --output", "output")
+
+
+def _open_manifest(output_dir: Path):
+    fd = os.open(output_dir / MANIFEST, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_NOFOLLOW
+                 | os.O_CLOEXEC, 0o644)
+    return os.fdopen(fd, "a", encoding="utf-8")
+
+
 def _write_manifest(output_dir: Path, rows: list[dict]) -> None:
     tmp = output_dir / f".{MANIFEST}.partial"
-    tmp.write_text("".join(json.dumps(r, sort_keys=True) + "\n" for r in rows), encoding="utf-8")
+    with open_new(tmp, "w", encoding="utf-8") as handle:
+        handle.write("".join(json.dumps(r, sort_keys=True) + "\n" for r in rows))
     os.replace(tmp, output_dir / MANIFEST)
 
 
@@ -580,6 +597,7 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     with run_lock(output_dir):
+        _refuse_links(output_dir)
         named = [t for t in tasks if not t.get("output_error")]
         _clean_leftovers(output_dir, named)
         previous = read_manifest(output_dir)
@@ -601,7 +619,7 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
                 summary.skipped += 1
             else:
                 todo.append({**task, "overwrite": True} if overwrite else task)
-        with open(output_dir / MANIFEST, "a", encoding="utf-8") as handle:
+        with _open_manifest(output_dir) as handle:
             results = _executor_results(todo, jobs, scheduler, worker, limits) if todo else iter(())
             for row in progress(results, total=len(todo), desc=desc,
                                 enabled=show_progress and bool(todo)):

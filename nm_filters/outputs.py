@@ -21,6 +21,7 @@ import json
 import os
 import platform
 import re
+import shutil
 import zipfile
 from pathlib import Path
 
@@ -32,7 +33,7 @@ from .errors import NMFilterError
 from .records import ground_truth, history
 
 __all__ = ["versions", "file_sha256", "save_result", "further_outputs", "check_paths", "check_output_suffix", "write_npz",
-           "write_json", "sidecar_path", "ground_truth_path", "temporary_of"]
+           "write_json", "open_new", "sidecar_path", "ground_truth_path", "temporary_of"]
 
 SIDECAR_SCHEMA = 1
 _ZIP_EPOCH = (1980, 1, 1, 0, 0, 0)
@@ -154,6 +155,37 @@ def _temporary_folder(output: Path) -> Path:
     return output.parent / f".nm-partial-{os.getpid()}-{output.name}"
 
 
+def open_new(path, mode: str = "wb", **options):
+    """A new file at ``path``, opened for writing: whatever was at the name (a leftover, a
+    symbolic link) is removed first, never written through, and the file is created
+    exclusively (a link put there meanwhile is an error, not a way out of the folder).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp()); (d / "elsewhere").write_text("mine")
+    4
+    >>> (d / "out.txt").symlink_to(d / "elsewhere")
+    >>> with open_new(d / "out.txt", "w") as handle:
+    ...     _ = handle.write("new")
+    >>> (d / "elsewhere").read_text(), (d / "out.txt").is_symlink()
+    ('mine', False)
+    """
+    path = Path(path)
+    _remove(path)
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
+                 | getattr(os, "O_CLOEXEC", 0), 0o644)
+    return os.fdopen(fd, mode, **options)
+
+
+def _remove(path: Path) -> None:
+    """Remove a file, a link (not what it points to) or a folder of ours at ``path``, if any."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink(missing_ok=True)
+
+
 # the names :func:`_temporary` and :func:`_temporary_folder` make
 _TEMPORARY_NAME = re.compile(r"\.nm-partial-\d+-(?P<folder_of>.+)|\.(?P<stem>.+)\.partial-\d+(?P<suffix>\.[^.]*)?")
 
@@ -226,7 +258,7 @@ def _stage_mesh(ms, output: Path, options: dict, folder: Path) -> list[tuple[Pat
 def _stage_npz(path: Path, arrays: dict, compress: bool) -> Path:
     tmp = _temporary(path)
     method = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
-    with zipfile.ZipFile(tmp, "w", compression=method) as archive:
+    with open_new(tmp) as handle, zipfile.ZipFile(handle, "w", compression=method) as archive:
         for name in sorted(arrays):
             buffer = io.BytesIO()
             np.lib.format.write_array(buffer, np.ascontiguousarray(arrays[name]), allow_pickle=False)
@@ -243,7 +275,8 @@ def _stage_json(path: Path, data: dict) -> Path:
     except ValueError as error:
         raise NMFilterError("sidecar", f"{path.name}: {error} (NaN or infinity)") from None
     tmp = _temporary(path)
-    tmp.write_text(text, encoding="utf-8")
+    with open_new(tmp, "w", encoding="utf-8") as handle:
+        handle.write(text)
     return tmp
 
 
@@ -307,7 +340,8 @@ def save_result(ms, output, *, extra: dict | None = None, overwrite: bool = Fals
         raise FileExistsError(f"{output} exists (use overwrite to replace it)")
     output.parent.mkdir(parents=True, exist_ok=True)
     folder = _temporary_folder(output)
-    folder.mkdir(exist_ok=True)
+    _remove(folder)   # a leftover, or a link that would take the mesh out of the folder
+    folder.mkdir()
     moves = []
     try:   # everything is written before anything is moved into place, the sidecar last
         moves += _stage_mesh(ms, output, save_options or {}, folder)

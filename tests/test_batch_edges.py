@@ -10,7 +10,7 @@ from pathlib import Path
 import pymeshlab
 import pytest
 
-from nm_filters.batch import run_batch
+from nm_filters.batch import MANIFEST, run_batch
 from nm_filters.batch_options import add_limit_arguments, limits_from_args
 from nm_filters.errors import NMFilterError, ParameterError
 from nm_filters.pipeline import Pipeline, Step
@@ -110,3 +110,44 @@ def test_the_lock_file_is_never_followed_out_of_the_folder(tmp_path):
         with run_lock(tmp_path / "out"):
             pass
     assert outside.read_text() == "mine\n"
+
+
+# --- links out of the output folder -------------------------------------------------------
+
+def test_a_manifest_that_links_out_of_the_folder_is_refused_and_never_written(inputs, tmp_path):
+    outside = tmp_path / "notes.txt"
+    outside.write_text("one line of mine\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / MANIFEST).symlink_to(outside)
+    with pytest.raises(NMFilterError, match=r"manifest.jsonl is a symbolic link .*never writes through one"):
+        run_batch(NOISE, [inputs], out, show_progress=False)
+    assert outside.read_text() == "one line of mine\n"
+    assert sorted(p.name for p in out.iterdir()) == [MANIFEST]
+
+
+def test_links_at_the_temporary_names_are_removed_not_written_through(tmp_path):
+    """Links planted at every temporary name save_result uses (this process's PID is in them)
+    and at the manifest's: what they point to is untouched, the outputs are as without them."""
+    import os
+
+    import nm_filters
+    from nm_filters.batch import _write_manifest
+    from nm_filters.outputs import save_result
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "file").write_text("mine\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    pid = os.getpid()
+    for name in (f".ball.ply.partial-{pid}.npz", f".ball.ply.partial-{pid}.json", f".{MANIFEST}.partial"):
+        (out / name).symlink_to(outside / "file")
+    (out / f".nm-partial-{pid}-ball.ply").symlink_to(outside, target_is_directory=True)
+    ms = pymeshlab.MeshSet()
+    ms.create_sphere(subdiv=1)
+    nm_filters.apply_coord_noise_gaussian(ms, seed=1)
+    save_result(ms, out / "ball.ply")
+    _write_manifest(out, [{"output": "ball.ply"}])
+    assert sorted(p.name for p in outside.iterdir()) == ["file"] and (outside / "file").read_text() == "mine\n"
+    assert sorted(p.name for p in out.iterdir()) == ["ball.ply", "ball.ply.json", "ball.ply.npz", MANIFEST]
+    assert not any(p.is_symlink() for p in out.iterdir())
