@@ -182,7 +182,43 @@ def plan(pipeline: Pipeline, inputs, output_dir, fmt: str = "ply") -> list[dict]
                           "input_error": error, "variant": variant, "output": out,
                           "output_dir": str(output_dir), "recipe": pipeline.recipe_hash(variant),
                           "pipeline": data, "pymeshlab_defaults": defaults})
+    _refuse_shared_names(tasks, pipeline)
     return sorted(tasks, key=lambda t: t["output"])
+
+
+def _further_names(steps, out: str) -> list[str]:
+    """Every name a mesh added by one of ``steps`` may be written under beside ``out``
+    (:func:`nm_filters.outputs.further_outputs`: ``<out stem>-<mesh label>.<fmt>``), known
+    from the parameters alone: the range meshes of ``generate_virtual_scan``, labelled
+    ``virtual_scan_view<k>`` for camera k (a camera that sees nothing adds none). Its other
+    outputs and every other step leave one mesh, the output itself."""
+    from .registry import get_spec
+    stem, fmt = out.rsplit(".", 1)
+    names = []
+    for step in steps:
+        if step.filter == "generate_virtual_scan":
+            values = get_spec(step.filter).resolve(dict(step.params))
+            if values["output"] == "range_meshes":
+                views = (1 if values["camera_position"] is not None else values["view_count"]
+                         if values["view_count"] is not None else len(values["viewpoints"]))
+                names += [f"{stem}-virtual_scan_view{k}.{fmt}" for k in range(views)]
+    return names
+
+
+def _refuse_shared_names(tasks: list[dict], pipeline: Pipeline) -> None:
+    """Refuse two outputs of a run that would share a name, an output and a further mesh of
+    another's (a variant named like another variant's range meshes), before anything runs."""
+    writers = {}
+    for task in sorted(tasks, key=lambda t: t["output"]):
+        for name in [task["output"]] + _further_names(pipeline.variants[task["variant"]], task["output"]):
+            first = writers.setdefault(name, task["output"])
+            if first != task["output"]:
+                raise ParameterError("run", f"{name} would be written twice, as {_role(name, first)} and "
+                                     f"as {_role(name, task['output'])}: rename a variant or an input", "variant")
+
+
+def _role(name: str, output: str) -> str:
+    return f"the output {output}" if output == name else f"a mesh the steps of {output} add"
 
 
 def manifest_row(task: dict, status: str, **more) -> dict:

@@ -151,3 +151,33 @@ def test_links_at_the_temporary_names_are_removed_not_written_through(tmp_path):
     assert sorted(p.name for p in outside.iterdir()) == ["file"] and (outside / "file").read_text() == "mine\n"
     assert sorted(p.name for p in out.iterdir()) == ["ball.ply", "ball.ply.json", "ball.ply.npz", MANIFEST]
     assert not any(p.is_symlink() for p in out.iterdir())
+
+
+# --- names two outputs would share --------------------------------------------------------
+
+RANGE = Step("generate_virtual_scan", {"model": "kinect_v2", "output": "range_meshes",
+                                       "viewpoints": ["front", "back"], "resolution": 48})
+
+
+@pytest.mark.parametrize("jobs, scheduler", [(1, None), (2, None), (1, "local-dask")])
+def test_a_variant_named_like_another_variants_range_meshes_is_refused_before_anything_runs(
+        inputs, tmp_path, jobs, scheduler):
+    pytest.importorskip("distributed") if scheduler else None
+    pipeline = Pipeline({"rangem": [RANGE], "rangem-virtual_scan_view0": [Step("apply_coord_noise_gaussian")]},
+                        seed=2)
+    with pytest.raises(ParameterError, match=r"ball_rangem-virtual_scan_view0.ply would be written twice, as "
+                       r"the output ball_rangem-virtual_scan_view0.ply and as a mesh the steps of "
+                       r"ball_rangem.ply add: rename a variant"):
+        run_batch(pipeline, [inputs / "ball.ply"], tmp_path / "out", jobs=jobs, scheduler=scheduler,
+                  show_progress=False)
+    assert not (tmp_path / "out").exists()
+
+
+def test_range_meshes_of_different_outputs_run_as_planned(inputs, tmp_path):
+    """The names the planner reserves are the names the run writes."""
+    pipeline = Pipeline({"rangem": [RANGE], "rangem-2": [RANGE]}, seed=2)
+    summary = run_batch(pipeline, [inputs / "ball.ply"], tmp_path / "out", jobs=2, show_progress=False)
+    assert (summary.done, summary.failed) == (2, 0)
+    meshes = sorted(p.name for p in (tmp_path / "out").glob("*.ply"))
+    assert meshes == ["ball_rangem-2-virtual_scan_view0.ply", "ball_rangem-2.ply",
+                      "ball_rangem-virtual_scan_view0.ply", "ball_rangem.ply"]
