@@ -21,6 +21,7 @@ threads), else they are spawned; tasks carry plain data, so the bytes never depe
 from __future__ import annotations
 
 import os
+import sys
 import threading
 import time
 from collections import deque
@@ -53,9 +54,9 @@ def _context(preload: list[str]):
     return get_context("spawn")
 
 
-def _serve(connection, worker) -> None:
+def _serve(connection, worker, lifeline) -> None:
     """A worker's life: run the tasks it is sent until told to stop or its parent is gone."""
-    _die_with_parent()
+    _die_with_parent(lifeline)
     from . import meshset
     try:
         while True:
@@ -66,20 +67,44 @@ def _serve(connection, worker) -> None:
             if task is None:
                 return
             row = worker(task)
-            connection.send((row, resident_bytes()))
+            try:
+                connection.send((row, resident_bytes()))
+            except OSError:   # the run is gone (SIGTERM, kill -9): nobody to tell, and no traceback
+                return
     finally:
         meshset.remove_temporary_folder()
 
 
-def _die_with_parent() -> None:
-    """End this worker when the process that started it ends, even by SIGKILL (Linux), so no
-    orphan of a killed run writes into the folder of its resumed run."""
+_F_SETSIG = 10   # Linux's fcntl command, which Python's fcntl module does not name
+
+
+def _die_with_parent(lifeline) -> None:
+    """End this worker at once (SIGKILL, from the kernel) when the run that started it ends,
+    however it ends (kill -9 too), even while the worker is deep inside pymeshlab, so no orphan
+    of a killed run writes into the folder of its resumed run.
+
+    ``lifeline`` is the reading end of a pipe whose only writing end the run holds and never
+    writes to: when the run's process ends, the kernel closes that end and signals the reader
+    (``O_ASYNC`` with the signal set to SIGKILL). The parent-death signal alone is not enough:
+    workers are forked from the fork server, which lives on while any worker lives. Elsewhere
+    than on Linux the parent-death signal and the pipe are not there; the run stops its workers
+    itself when it ends normally.
+    """
+    import signal
     try:
         import ctypes
-        import signal
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError, TypeError):  # not Linux: the parent stops its workers itself
+    except (OSError, AttributeError, TypeError):
         pass
+    if not sys.platform.startswith("linux"):
+        return
+    import fcntl
+    fd = lifeline.fileno()
+    fcntl.fcntl(fd, fcntl.F_SETOWN, os.getpid())
+    fcntl.fcntl(fd, _F_SETSIG, signal.SIGKILL)
+    fcntl.fcntl(fd, fcntl.F_SETFL, fcntl.fcntl(fd, fcntl.F_GETFL) | os.O_ASYNC)
+    if lifeline.poll():   # the run ended before the signal was armed: its end is closed already
+        os._exit(1)
 
 
 class WorkerSlot:
@@ -95,7 +120,7 @@ class WorkerSlot:
 
     def __init__(self, worker, limits: Limits):
         self.worker, self.limits = worker, limits
-        self.process = self.connection = None
+        self.process = self.connection = self.lifeline = None
         self.tasks_done = 0
         self.baseline = 0
         self.task = None
@@ -107,7 +132,8 @@ class WorkerSlot:
         if self.process is None:
             context = _context(["pymeshlab", "nm_filters.batch", self.worker.__module__])
             connection, child = context.Pipe()
-            process = context.Process(target=_serve, args=(child, self.worker), daemon=True)
+            lifeline, self.lifeline = context.Pipe(duplex=False)   # (reader, writer): _die_with_parent
+            process = context.Process(target=_serve, args=(child, self.worker, lifeline), daemon=True)
             # a Dask worker is a daemonic process, which multiprocessing forbids children; ours
             # end with it anyway (_die_with_parent)
             config = current_process()._config
@@ -118,6 +144,7 @@ class WorkerSlot:
             finally:
                 config["daemon"] = daemonic
                 child.close()
+                lifeline.close()
             self.process, self.connection = process, connection
             self.tasks_done, self.baseline = 0, 0
         self.task, self.started = task, time.monotonic()
@@ -180,8 +207,13 @@ class WorkerSlot:
         if self.process is not None:
             self.process.kill()
             self.process.join()
-            self.connection.close()
+            self._close_pipes()
         self.process = self.connection = None
+
+    def _close_pipes(self) -> None:
+        self.connection.close()
+        self.lifeline.close()   # after the worker ended: closing it kills a live worker
+        self.lifeline = None
 
     def close(self) -> None:
         """Let the worker finish and exit."""
@@ -194,7 +226,7 @@ class WorkerSlot:
             if self.process.is_alive():
                 self.process.kill()
                 self.process.join()
-            self.connection.close()
+            self._close_pipes()
         self.process = self.connection = None
 
 

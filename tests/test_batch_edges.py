@@ -181,3 +181,95 @@ def test_range_meshes_of_different_outputs_run_as_planned(inputs, tmp_path):
     meshes = sorted(p.name for p in (tmp_path / "out").glob("*.ply"))
     assert meshes == ["ball_rangem-2-virtual_scan_view0.ply", "ball_rangem-2.ply",
                       "ball_rangem-virtual_scan_view0.ply", "ball_rangem.ply"]
+
+
+# --- the run's process ending: kill -9, SIGTERM -------------------------------------------
+
+def _children(pid: int) -> set[int]:
+    """The live descendants of ``pid`` (from /proc)."""
+    import os
+    parents = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as handle:
+                    fields = handle.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if fields[0] != "Z":
+                parents[int(entry)] = int(fields[1])
+    found, frontier = set(), {pid}
+    while frontier:
+        frontier = {child for child, parent in parents.items() if parent in frontier} - found
+        found |= frontier
+    return found
+
+
+def _workers(pid: int) -> set[int]:
+    """The worker processes of the run ``pid``: its descendants running a task (the fork
+    server's children)."""
+    import os
+    found = set()
+    for child in _children(pid):
+        try:
+            with open(f"/proc/{child}/stat") as handle:
+                parent = int(handle.read().rsplit(")", 1)[1].split()[1])
+        except OSError:
+            continue
+        if parent != pid and os.path.exists(f"/proc/{parent}"):
+            found.add(child)
+    return found
+
+
+def _start_run(pipeline: Pipeline, inputs: Path, out: Path, tmp_path: Path):
+    import json
+    import os
+    import subprocess
+    import sys
+    import time
+    path = tmp_path / "pipeline.json"
+    path.write_text(json.dumps(pipeline.to_dict()))
+    run = subprocess.Popen([sys.executable, "-m", "nm_filters", "run", str(path), "--input", str(inputs),
+                            "--output", str(out), "--jobs", "2", "--quiet"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                           env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])})
+    deadline = time.monotonic() + 300
+    while len(_workers(run.pid)) < 2:   # both workers inside a task
+        assert run.poll() is None and time.monotonic() < deadline, run.communicate()
+        time.sleep(0.1)
+    return run
+
+
+@pytest.mark.slow
+def test_workers_end_with_a_run_killed_by_sigkill_and_leave_no_files(inputs, tmp_path):
+    import os
+    import signal
+    import time
+    endless = Pipeline({"x": [Step("meshing_isotropic_explicit_remeshing", {"iterations": 2 ** 31 - 1})]},
+                       seed=1, name="endless")
+    out = tmp_path / "out"
+    run = _start_run(endless, inputs, out, tmp_path)
+    workers = _workers(run.pid)
+    os.kill(run.pid, signal.SIGKILL)
+    run.communicate(timeout=60)   # its stderr closes when every process holding it has ended
+    deadline = time.monotonic() + 10
+    while any(os.path.exists(f"/proc/{w}") for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not [w for w in workers if os.path.exists(f"/proc/{w}")]
+    assert sorted(p.name for p in out.iterdir()) == [".nm-run.lock", MANIFEST]
+    assert (out / MANIFEST).read_text() == ""
+    summary = run_batch(NOISE, [inputs], out, show_progress=False)   # the resumed run takes the lock over
+    assert (summary.done, summary.failed) == (2, 0)
+
+
+@pytest.mark.slow
+def test_sigterm_to_a_run_ends_it_without_a_traceback_from_its_workers(inputs, tmp_path):
+    import signal
+    # a few seconds a task: a worker that outlived the run would finish it and fail to report it
+    slow = Pipeline({"x": [Step("meshing_isotropic_explicit_remeshing", {"iterations": 8})]},
+                    seed=1, name="slow")
+    run = _start_run(slow, inputs, tmp_path / "out", tmp_path)
+    run.send_signal(signal.SIGTERM)
+    _, err = run.communicate(timeout=60)
+    assert run.returncode == -signal.SIGTERM
+    assert "Traceback" not in err and "Error" not in err, err
