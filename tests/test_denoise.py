@@ -379,3 +379,23 @@ def test_a_range_width_too_small_for_float32_keeps_each_normal():
     filtered = kd.bilateral_normals(geometry, kd.vertex_ring_adjacency(F, len(V)), sigma_s=1.0,
                                     sigma_r=1e-160, iterations=2)
     assert np.allclose(filtered, geometry.normals, atol=1e-6)
+
+
+@pytest.mark.parametrize("name", ["apply_coord_denoise_bilateral_normal", "apply_coord_denoise_guided_normal",
+                                  "apply_coord_denoise_feature_preserving"])
+@pytest.mark.parametrize("count", ["normal_iterations", "vertex_iterations"])
+def test_every_iteration_count_has_a_maximum_refused_before_any_work(name, count, tmp_path, capsys):
+    from nm_filters.cli import main
+    from nm_filters.errors import ParameterError
+    from nm_filters.filters.denoise import MAX_ITERATIONS
+    ms = sphere(2)
+    before = ms.current_mesh().vertex_matrix().copy()
+    with pytest.raises(ParameterError, match=rf"{name}: parameter '{count}': 2147483647 is out of range; "
+                       rf"expected >= 0 and <= {MAX_ITERATIONS}"):
+        getattr(nm_filters, name)(ms, **{count: 2 ** 31 - 1})
+    assert np.array_equal(ms.current_mesh().vertex_matrix(), before) and nm_filters.history(ms) == []
+    getattr(nm_filters, name)(ms, **{count: 1})   # the smallest counts that work are still taken
+    ms.save_current_mesh(str(tmp_path / "in.ply"))
+    assert main(["apply", name, str(tmp_path / "in.ply"), str(tmp_path / "out.ply"),
+                 "--param", f"{count}={MAX_ITERATIONS + 1}"]) == 1
+    assert f"<= {MAX_ITERATIONS}" in capsys.readouterr().err and not (tmp_path / "out.ply").exists()

@@ -79,6 +79,10 @@ def _unchanged(unit):
             "unchanged": "every face is degenerate (zero area): no normal to filter"}
 
 
+#: The most iterations of any kind a denoiser accepts (far above any useful count: the automatic
+#: counts are at most 30), so that a count such as 2**31 - 1 is refused before any work instead
+#: of running for ever.
+MAX_ITERATIONS = 1000
 _NORMAL_ITERATIONS = "Normal filtering iterations."
 _VERTEX_ITERATIONS = "Vertex update iterations (x_i += mean over incident faces of n (n·(c - x_i)))."
 
@@ -95,8 +99,8 @@ _VERTEX_ITERATIONS = "Vertex update iterations (x_i += mean over incident faces 
         "noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces (5 / 9 / 18 / 25 at Gaussian noise of "
         "0.2 / 0.3 / 0.5 / 0.7 ℓ); the count used and η are in the history's info. The authors' code runs 20 "
         "whatever the noise, which over-smooths smooth models at low noise and smooths too little at high "
-        "noise (docs/denoising_and_metrics.md).", low=0, allow_none=True),
-    Int("vertex_iterations", 10, _VERTEX_ITERATIONS, low=0),
+        "noise (docs/denoising_and_metrics.md).", low=0, high=MAX_ITERATIONS, allow_none=True),
+    Int("vertex_iterations", 10, _VERTEX_ITERATIONS, low=0, high=MAX_ITERATIONS),
 ])
 def apply_coord_denoise_bilateral_normal(ms, *, sigma_s, sigma_r, normal_iterations, vertex_iterations):
     """Bilateral normal filtering (Zheng et al. 2011, local iterative scheme).
@@ -142,9 +146,9 @@ def apply_coord_denoise_bilateral_normal(ms, *, sigma_s, sigma_r, normal_iterati
     Int("normal_iterations", 10, "Rounds of one guided normal filtering step followed by the vertex update "
         "(the authors' code: 20). With the other defaults, 20 lower the angle error at 0.7 ℓ noise on CAD "
         "models by 0.4–0.9° but raise it at 0.2–0.3 ℓ by 0.6–1.3° (fertility at 0.2 ℓ to 1.10× pymeshlab's "
-        "best) and take about 1.5× the time (docs/denoising_and_metrics.md).", low=0),
+        "best) and take about 1.5× the time (docs/denoising_and_metrics.md).", low=0, high=MAX_ITERATIONS),
     Int("vertex_iterations", 3, _VERTEX_ITERATIONS + " Per round (the authors' code: 10; 3 goes with "
-        "sigma_r 0.6, see there).", low=0),
+        "sigma_r 0.6, see there).", low=0, high=MAX_ITERATIONS),
 ])
 def apply_coord_denoise_guided_normal(ms, *, radius, sigma_s, sigma_r, normal_iterations, vertex_iterations):
     """Guided normal filtering (Zhang et al. 2015, local scheme).
@@ -189,12 +193,12 @@ def apply_coord_denoise_guided_normal(ms, *, radius, sigma_s, sigma_r, normal_it
     Int("normal_iterations", None, _NORMAL_ITERATIONS + " The paper's n1. None: round(40 η²), clamped to 2–30, "
         "η the mesh's noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces (4 / 7 / 14 / 20 at "
         "Gaussian noise of 0.2 / 0.3 / 0.5 / 0.7 ℓ); the count used and η are in the history's info.",
-        low=0, allow_none=True),
+        low=0, high=MAX_ITERATIONS, allow_none=True),
     Int("vertex_iterations", 10, _VERTEX_ITERATIONS + " The paper's n2. The authors' reference code "
         "(GuidedDenoising) defaults to T 0.5, n1 20, n2 50; T 0.3 with n1 from the noise level and n2 10 did "
         "better across Gaussian noise of 0.2–0.7 ℓ and impulsive noise on CAD and smooth models (more "
         "iterations flatten thin features such as trim-star's spikes and the detail of smooth models at "
-        "low noise, docs/denoising_and_metrics.md).", low=0),
+        "low noise, docs/denoising_and_metrics.md).", low=0, high=MAX_ITERATIONS),
 ])
 def apply_coord_denoise_feature_preserving(ms, *, threshold, normal_iterations, vertex_iterations):
     """Fast and effective feature-preserving mesh denoising (Sun et al. 2007).
