@@ -589,7 +589,9 @@ def _load_in_child(path: str) -> None:
 def load(path, ms=None):
     """Load a mesh file into a MeshSet, safely: checked first (:func:`check_mesh_file`), then
     read by pymeshlab (in a child process first where the check cannot be complete), then
-    checked again (vertex count as declared, finite coordinates).
+    checked again (vertex count as declared, finite coordinates). Faces that pymeshlab drops
+    at load (degenerate ones, which use a vertex more than once) are counted in an
+    :class:`~nm_filters.errors.NMFilterWarning` naming the file.
 
     Parameters
     ----------
@@ -633,4 +635,18 @@ def load(path, ms=None):
                             f"{mesh.vertex_number()} (unreadable coordinates?)")
     if not np.all(np.isfinite(mesh.vertex_matrix())):
         raise MeshFileError(facts.path, "a vertex has a NaN or infinite coordinate")
+    if facts.faces is not None and mesh.face_number() < facts.faces:
+        _say_dropped(facts, mesh.face_number())
     return ms
+
+
+def _say_dropped(facts: FileFacts, kept: int) -> None:
+    """Warn that pymeshlab dropped faces at load (it keeps no face that uses a vertex twice, and
+    says nothing): how many, why, and when none is left that the mesh is now a point cloud.
+    Polygons are split into triangles, so the count is exact for triangle files and at
+    least this many otherwise."""
+    from .errors import warn
+    dropped = facts.faces - kept
+    warn(facts.path, f"pymeshlab dropped {dropped} of the {facts.faces} faces the file has at load: "
+         "degenerate faces, which use a vertex more than once, are not kept"
+         + ("; no face is left, so the mesh is a point cloud" if kept == 0 else ""))

@@ -294,3 +294,32 @@ def test_the_check_does_not_change_the_input(tmp_path):
     nm_filters.load(path)
     assert open(path).read() == TRIANGLE + "f 1 2 3\n" and os.stat(path).st_mtime_ns == before.st_mtime_ns
 
+
+
+_DEGENERATE = {
+    "all.ply": "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+               "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
+               "3 0 1 1\n3 2 2 2\n",
+    "all.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2\nf 3 3 3\nf 1 1 2\n",
+    "some.off": "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 3\n3 1 1 3\n",
+}
+
+
+@pytest.mark.parametrize("name, dropped, total", [("all.ply", 2, 2), ("all.obj", 3, 3), ("some.off", 1, 3)])
+def test_faces_pymeshlab_drops_at_load_are_counted_with_the_reason(tmp_path, name, dropped, total):
+    path = tmp_path / name
+    path.write_text(_DEGENERATE[name])
+    with pytest.warns(nm_filters.NMFilterWarning) as seen:
+        ms = nm_filters.load(path)
+    assert ms.current_mesh().face_number() == total - dropped
+    message, = [str(w.message) for w in seen]
+    assert message.startswith(f"{path}: pymeshlab dropped {dropped} of the {total} faces the file has at load: "
+                              "degenerate faces, which use a vertex more than once, are not kept")
+    assert message.endswith("so the mesh is a point cloud") == (dropped == total)
+
+
+def test_a_mesh_without_degenerate_faces_loads_without_a_warning(tmp_path):
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert nm_filters.load(SAMPLE_MESHES / "bone.ply").current_mesh().face_number() > 0
