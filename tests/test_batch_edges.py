@@ -273,3 +273,78 @@ def test_sigterm_to_a_run_ends_it_without_a_traceback_from_its_workers(inputs, t
     _, err = run.communicate(timeout=60)
     assert run.returncode == -signal.SIGTERM
     assert "Traceback" not in err and "Error" not in err, err
+
+
+# --- apply, corrupt, render, probe: crashes and files they did not make -------------------
+
+COINCIDENT = "v 0 0 0\nv 0 0 0\nv 0 0 0\nv 0 0 0\nf 1 2 3\nf 2 3 4\n"
+
+
+def test_a_pymeshlab_crash_in_apply_is_one_line_and_exit_1(tmp_path):
+    """generate_sampling_poisson_disk on coincident vertices kills pymeshlab's process (SIGSEGV)."""
+    import os
+    import subprocess
+    import sys
+    source = tmp_path / "same.obj"
+    source.write_text(COINCIDENT)
+    out = tmp_path / "out"
+    out.mkdir()
+    done = subprocess.run([sys.executable, "-m", "nm_filters", "apply", "generate_sampling_poisson_disk",
+                           str(source), str(out / "o.ply")], capture_output=True, text=True,
+                          env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])})
+    assert done.returncode == 1, done
+    assert done.stderr.splitlines() == [
+        "nm-filters: error: generate_sampling_poisson_disk: pymeshlab crashed (SIGSEGV) on this input (a "
+        "degenerate mesh, such as coincident vertices or collinear faces, does that to some of its filters)"]
+    assert sorted(p.name for p in out.iterdir()) == []
+
+
+def _crash(*args, **kwargs):
+    import os
+    import signal
+    os.kill(os.getpid(), signal.SIGSEGV)
+
+
+@pytest.mark.parametrize("command, target", [
+    (["corrupt", "apply_coord_noise_gaussian", "2", "{ball}", "{out}/o.ply"], "nm_filters.commands.corrupt:corrupt"),
+    (["render", "{ball}", "--output", "{out}/o.png"], "nm_filters.render:render_meshes"),
+    (["probe", "{ball}", "--output", "{out}", "--quiet"], "nm_filters.commands.probe:probe"),
+])
+def test_a_crash_in_corrupt_render_or_probe_is_one_line_and_exit_1(inputs, tmp_path, capsys, monkeypatch,
+                                                                    command, target):
+    import importlib
+
+    from nm_filters.cli import main
+    module, name = target.split(":")
+    monkeypatch.setattr(importlib.import_module(module), name, _crash)
+    out = tmp_path / "out"
+    out.mkdir()
+    assert main([a.format(ball=inputs / "ball.ply", out=out) for a in command]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and "pymeshlab crashed (SIGSEGV) on this input" in err[0], err
+    assert sorted(p.name for p in out.iterdir()) == []
+
+
+@pytest.mark.parametrize("companion", [".json", ".npz"])
+@pytest.mark.parametrize("command", [["apply", "apply_coord_noise_gaussian"], ["corrupt", "apply_coord_noise_gaussian", "2"]])
+def test_apply_and_corrupt_never_replace_a_sidecar_or_ground_truth_they_did_not_make(inputs, tmp_path, capsys,
+                                                                                     command, companion):
+    from nm_filters.cli import main
+    out = tmp_path / "out.ply"
+    notes = tmp_path / f"out.ply{companion}"
+    notes.write_text("my notes\n")
+    assert main([*command, str(inputs / "ball.ply"), str(out), "--seed", "1"]) == 1
+    assert f"{notes} exists (use --overwrite to replace it)" in capsys.readouterr().err
+    assert notes.read_text() == "my notes\n" and not out.exists()
+    assert main([*command, str(inputs / "ball.ply"), str(out), "--seed", "1", "--overwrite"]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.ply", "out.ply.json", "out.ply.npz"]
+
+
+def test_apply_refuses_a_further_outputs_sidecar_it_did_not_make(inputs, tmp_path, capsys):
+    from nm_filters.cli import main
+    (tmp_path / "scan-virtual_scan_view0.ply.json").write_text("my notes\n")
+    args = ["apply", "generate_virtual_scan", str(inputs / "ball.ply"), str(tmp_path / "scan.ply"), "--seed", "1",
+            "--param", "output=range_meshes", "--param", 'viewpoints=["front", "back"]', "--param", "resolution=48"]
+    assert main(args) == 1
+    assert "scan-virtual_scan_view0.ply.json exists (use --overwrite" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scan-virtual_scan_view0.ply.json"]

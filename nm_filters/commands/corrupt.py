@@ -4,9 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..loading import load
-from ..outputs import check_paths, file_sha256, save_result
-from ..progress import Steps, is_big_input
+from ..one_mesh import transform_file
+from ..outputs import check_paths
 from ..severity import corrupt, levels
 
 __all__ = ["register"]
@@ -28,7 +27,8 @@ def register(subparsers) -> None:
     p.add_argument("input", type=Path, help="any mesh format pymeshlab reads")
     p.add_argument("output", type=Path, help="output mesh; OUTPUT.json and OUTPUT.npz are written beside it")
     p.add_argument("--seed", type=int, help="random seed (default: fresh entropy, recorded in the sidecar)")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing OUTPUT")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing OUTPUT, OUTPUT.json or OUTPUT.npz")
     p.add_argument("--compress", action="store_true",
                    help="deflate OUTPUT.npz: about 40 %% smaller, about ten times slower to write")
     p.set_defaults(func=_corrupt)
@@ -37,15 +37,9 @@ def register(subparsers) -> None:
 def _corrupt(args) -> int:
     check_paths(args.input, args.output, overwrite=args.overwrite)
     levels(args.name)  # unknown filter or no levels: fail before loading the mesh
-    with Steps(3, desc="corrupt", enabled=is_big_input([args.input])) as steps:
-        steps(f"reading {args.input.name}")
-        ms = load(args.input)
-        steps(f"{args.name} level {args.severity}")
+
+    def change(ms) -> bool:
         corrupt(ms, args.name, args.severity, seed=args.seed)
-        steps(f"writing {args.output.name}")
-        extra = {"input": {"path": str(args.input), "sha256": file_sha256(args.input)},
-                 "severity": {"filter": args.name, "level": args.severity}}
-        save_result(ms, args.output, extra=extra, overwrite=args.overwrite,
-                    compress_ground_truth=args.compress)
-    print(f"wrote {args.output}")
-    return 0
+        return True
+    return transform_file(args, f"{args.name} level {args.severity}", change,
+                          {"severity": {"filter": args.name, "level": args.severity}})

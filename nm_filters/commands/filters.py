@@ -7,9 +7,8 @@ from pathlib import Path
 
 from .. import registry
 from ..errors import NMFilterError, ParameterError, suggest
-from ..loading import load
-from ..outputs import check_paths, file_sha256, further_outputs, save_result
-from ..progress import Steps, is_big_input
+from ..one_mesh import transform_file
+from ..outputs import check_paths
 
 __all__ = ["register", "parse_param", "parse_params"]
 
@@ -36,7 +35,8 @@ def register(subparsers) -> None:
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                    help="a filter parameter (repeatable); values are read as JSON, else as text")
     p.add_argument("--seed", type=int, help="random seed (nm filters)")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing OUTPUT")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing OUTPUT, OUTPUT.json or OUTPUT.npz")
     p.add_argument("--compress", action="store_true",
                    help="deflate OUTPUT.npz: about 40 %% smaller, about ten times slower to write")
     p.set_defaults(func=_apply)
@@ -121,25 +121,11 @@ def _apply(args) -> int:
             raise NMFilterError(args.name, f"the seed is given twice (--seed {args.seed} and --param "
                                 f"seed={params['seed']!r}); give one", "--seed")
         params["seed"] = args.seed
-    with Steps(3, desc="apply", enabled=is_big_input([args.input])) as steps:
-        steps(f"reading {args.input.name}")
-        ms = load(args.input)
-        steps(args.name)
+    nm_filter = registry.is_nm_filter(args.name)
+    # a pymeshlab filter is recorded too; it leaves no ground truth
+    extra = {} if nm_filter else {"pymeshlab_filter": {"filter": args.name, "parameters": params}}
+
+    def change(ms) -> bool:
         registry.apply_filter(ms, args.name, **params)
-        steps(f"writing {args.output.name}")
-        extra = {"input": {"path": str(args.input), "sha256": file_sha256(args.input)}}
-        nm_filter = registry.is_nm_filter(args.name)
-        if not nm_filter:  # a pymeshlab filter: record it too; it leaves no ground truth
-            extra["pymeshlab_filter"] = {"filter": args.name, "parameters": params}
-        further = further_outputs(ms, args.output)   # e.g. one range mesh per view of a scan
-        taken = [path for _, path in further if path.exists()]
-        if taken and not args.overwrite:
-            raise FileExistsError(f"{taken[0]} exists (use --overwrite to replace it)")
-        save_result(ms, args.output, extra=extra, overwrite=args.overwrite, with_ground_truth=nm_filter,
-                    compress_ground_truth=args.compress)
-        for mesh_id, path in further:
-            ms.set_current_mesh(mesh_id)
-            save_result(ms, path, extra=extra, overwrite=True, compress_ground_truth=args.compress)
-    for path in [args.output, *(path for _, path in further)]:
-        print(f"wrote {path}")
-    return 0
+        return nm_filter
+    return transform_file(args, args.name, change, extra)

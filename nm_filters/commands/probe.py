@@ -343,7 +343,16 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    """Run the probe for parsed ``args``, print the tables and write the files; returns 0."""
+    """Run the probe for parsed ``args``, print the tables and write the files; returns 0.
+
+    The work runs in a child process (:func:`nm_filters.one_mesh.isolated`): a crash of
+    pymeshlab on one of the meshes is one line and exit status 1.
+    """
+    from ..one_mesh import isolated
+    return isolated("probe", _run, args, [args.output])
+
+
+def _run(args) -> int:
     if args.seed < 0:
         raise ParameterError("probe", f"seed must be >= 0, got {args.seed}", "--seed")
     noises = args.noise or ([] if args.noisy else list(DEFAULT_NOISES))

@@ -23,6 +23,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """Render the parsed ``args``; returns 0."""
+    from ..one_mesh import isolated
     from ..progress import Steps, is_big_input
     from ..render import picture_format, render_meshes
 
@@ -32,8 +33,11 @@ def run(args) -> int:
             raise FileNotFoundError(f"mesh {path} not found")
     titles = None if args.no_titles else [p.name for p in args.meshes]
     show = not args.quiet and is_big_input(args.meshes)
-    with Steps(2 * len(args.meshes), desc="render", enabled=show) as steps:
-        out = render_meshes(args.meshes, args.output, titles=titles, width=args.width, height=args.height,
-                            azimuth=args.azimuth, elevation=args.elevation, progress=steps)
-    print(f"wrote {out}")
-    return 0
+
+    def draw(_) -> int:   # in a child process: a crash of pymeshlab is one line, exit status 1
+        with Steps(2 * len(args.meshes), desc="render", enabled=show) as steps:
+            out = render_meshes(args.meshes, args.output, titles=titles, width=args.width, height=args.height,
+                                azimuth=args.azimuth, elevation=args.elevation, progress=steps)
+        print(f"wrote {out}")
+        return 0
+    return isolated("render", draw, None, [args.output.parent])
