@@ -60,7 +60,8 @@ _PYMESHLAB_LOCK = threading.Lock()  # pymeshlab is not thread-safe: one task per
 
 @dataclass
 class BatchSummary:
-    """What a batch run did: counts, the failures and the wall time.
+    """What a batch run did: counts, the failures and the wall time; ``manifest_error`` says
+    why ``manifest.jsonl`` could not be written (a full disk), if it could not.
 
     Examples
     --------
@@ -74,11 +75,13 @@ class BatchSummary:
     failed: int = 0
     seconds: float = 0.0
     failures: list = field(default_factory=list)
+    manifest_error: str | None = None
 
     def __str__(self) -> str:
         text = (f"{self.done} done, {self.skipped} skipped, {self.failed} failed "
                 f"in {self.seconds:.1f} s")
-        return "\n".join([text] + [f"  failed: {out}: {err}" for out, err in self.failures])
+        lines = [text] + [f"  failed: {out}: {err}" for out, err in self.failures]
+        return "\n".join(lines + ([f"  manifest not written: {self.manifest_error}"] if self.manifest_error else []))
 
 
 def find_inputs(sources, output_dir=None) -> list[tuple[Path, str]]:
@@ -342,9 +345,8 @@ def _still_valid(row: dict | None, task: dict, output_dir: Path) -> bool:
 
 
 def _append_row(handle, row: dict) -> None:
-    # flushed, not fsynced: a row lost in a crash only makes the next run redo that output
-    handle.write(json.dumps(row, sort_keys=True) + "\n")
-    handle.flush()
+    # written, not fsynced: a row lost in a crash only makes the next run redo that output
+    handle.write((json.dumps(row, sort_keys=True) + "\n").encode("utf-8"))
 
 
 def _refuse_links(output_dir: Path) -> None:
@@ -359,14 +361,22 @@ def _refuse_links(output_dir: Path) -> None:
 def _open_manifest(output_dir: Path):
     fd = os.open(output_dir / MANIFEST, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_NOFOLLOW
                  | os.O_CLOEXEC, 0o644)
-    return os.fdopen(fd, "a", encoding="utf-8")
+    return os.fdopen(fd, "ab", buffering=0)   # unbuffered: a failed write leaves nothing to flush
 
 
 def _write_manifest(output_dir: Path, rows: list[dict]) -> None:
     tmp = output_dir / f".{MANIFEST}.partial"
-    with open_new(tmp, "w", encoding="utf-8") as handle:
-        handle.write("".join(json.dumps(r, sort_keys=True) + "\n" for r in rows))
-    os.replace(tmp, output_dir / MANIFEST)
+    try:
+        with open_new(tmp, "w", encoding="utf-8") as handle:
+            handle.write("".join(json.dumps(r, sort_keys=True) + "\n" for r in rows))
+        os.replace(tmp, output_dir / MANIFEST)
+    finally:
+        tmp.unlink(missing_ok=True)   # left only by a failure
+
+
+def _manifest_error(output_dir: Path, error: OSError) -> str:
+    return (f"{output_dir / MANIFEST}: {error.strerror or error}: rows not recorded; "
+            "a rerun redoes the outputs they stand for")
 
 
 @contextlib.contextmanager
@@ -659,14 +669,21 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
             results = _executor_results(todo, jobs, scheduler, worker, limits) if todo else iter(())
             for row in progress(results, total=len(todo), desc=desc,
                                 enabled=show_progress and bool(todo)):
-                _append_row(handle, row)
+                if summary.manifest_error is None:
+                    try:
+                        _append_row(handle, row)
+                    except OSError as error:   # a full disk: the run goes on, its summary says so
+                        summary.manifest_error = _manifest_error(output_dir, error)
                 rows[row["output"]] = row
                 if row["status"] == "done":
                     summary.done += 1
                 else:
                     summary.failed += 1
                     summary.failures.append((row["output"], row["error"]))
-        _write_manifest(output_dir, [rows[t["output"]] for t in tasks])
+        try:
+            _write_manifest(output_dir, [rows[t["output"]] for t in tasks])
+        except OSError as error:
+            summary.manifest_error = summary.manifest_error or _manifest_error(output_dir, error)
         _clean_leftovers(output_dir, named)   # of workers killed by a limit, or lost on Dask
     summary.failures.sort()
     summary.seconds = time.perf_counter() - start
@@ -676,7 +693,7 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
 def run_from_args(pipeline, args) -> int:
     """Run a batch from parsed :func:`add_arguments` options; print the summary.
 
-    Returns 0, or 1 when any output failed.
+    Returns 0, or 1 when any output failed or the manifest could not be written.
 
     Examples
     --------
@@ -688,7 +705,7 @@ def run_from_args(pipeline, args) -> int:
                         fmt=args.format, seed=args.seed, show_progress=not args.quiet,
                         limits=limits, overwrite=args.overwrite)
     print(summary)
-    return 1 if summary.failed else 0
+    return 1 if summary.failed or summary.manifest_error else 0
 
 
 def script_main(pipeline: Pipeline, argv=None) -> int:

@@ -250,15 +250,37 @@ def _stage_mesh(ms, output: Path, options: dict, folder: Path) -> list[tuple[Pat
     own name, so the mesh is written under its final name in the private folder; the
     companions move first and the mesh last.
     """
-    ms.save_current_mesh(str(folder / output.name), **options)
+    try:
+        ms.save_current_mesh(str(folder / output.name), **options)
+    except Exception as error:   # pymeshlab's "Output Stream Error" on a full disk, say
+        if type(error).__name__ != "PyMeshLabException":
+            raise
+        text = " ".join(str(error).replace(str(folder / output.name), str(output)).split())
+        free = shutil.disk_usage(output.parent).free
+        raise NMFilterError(str(output), f"pymeshlab could not write it ({text}; {free} bytes free "
+                            "on its file system)") from None
     companions = [p for p in folder.iterdir() if p.name != output.name]
     return [(path, output.parent / path.name) for path in companions + [folder / output.name]]
 
 
-def _stage_npz(path: Path, arrays: dict, compress: bool) -> Path:
+@contextlib.contextmanager
+def _staging(path: Path):
+    """The temporary name of ``path``, removed if writing it fails; an ``OSError`` that names
+    no file (a full disk: ENOSPC) is raised again naming ``path``."""
     tmp = _temporary(path)
+    try:
+        yield tmp
+    except BaseException as error:
+        tmp.unlink(missing_ok=True)
+        if isinstance(error, OSError) and error.filename is None and error.errno:
+            raise OSError(error.errno, f"{error.strerror or error} (writing {path.name})", str(path)) from error
+        raise
+
+
+def _stage_npz(path: Path, arrays: dict, compress: bool) -> Path:
     method = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
-    with open_new(tmp) as handle, zipfile.ZipFile(handle, "w", compression=method) as archive:
+    with _staging(path) as tmp, open_new(tmp) as handle, \
+            zipfile.ZipFile(handle, "w", compression=method) as archive:
         for name in sorted(arrays):
             buffer = io.BytesIO()
             np.lib.format.write_array(buffer, np.ascontiguousarray(arrays[name]), allow_pickle=False)
@@ -274,8 +296,7 @@ def _stage_json(path: Path, data: dict) -> Path:
         text = json.dumps(data, indent=2, sort_keys=True, allow_nan=False) + "\n"
     except ValueError as error:
         raise NMFilterError("sidecar", f"{path.name}: {error} (NaN or infinity)") from None
-    tmp = _temporary(path)
-    with open_new(tmp, "w", encoding="utf-8") as handle:
+    with _staging(path) as tmp, open_new(tmp, "w", encoding="utf-8") as handle:
         handle.write(text)
     return tmp
 

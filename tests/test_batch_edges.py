@@ -348,3 +348,72 @@ def test_apply_refuses_a_further_outputs_sidecar_it_did_not_make(inputs, tmp_pat
     assert main(args) == 1
     assert "scan-virtual_scan_view0.ply.json exists (use --overwrite" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["scan-virtual_scan_view0.ply.json"]
+
+
+# --- a full disk --------------------------------------------------------------------------
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 3 MB file system (tmpfs), or skip where mounting is not permitted."""
+    import subprocess
+    folder = tmp_path / "disk"
+    folder.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=3m", "tmpfs", str(folder)],
+                      capture_output=True).returncode:
+        pytest.skip("mounting a tmpfs is not permitted here")
+    yield folder
+    subprocess.run(["umount", "-l", str(folder)], check=False)
+
+
+@pytest.mark.slow
+def test_a_disk_that_fills_up_gives_failed_rows_naming_the_path_and_nothing_temporary(tmp_path, small_disk):
+    import subprocess
+
+    from test_batch import snapshot
+    big = tmp_path / "big"
+    big.mkdir()
+    for i, subdiv in enumerate([4, 4, 4, 5]):
+        ms = pymeshlab.MeshSet()
+        ms.create_sphere(subdiv=subdiv)
+        ms.save_current_mesh(str(big / f"s{i}.ply"))
+    two = Pipeline({"a": [Step("apply_coord_noise_gaussian")], "b": [Step("apply_coord_noise_laplace")]}, seed=3)
+    out = small_disk / "out"
+    summary = run_batch(two, [big], out, jobs=2, show_progress=False)
+    assert summary.failed and summary.done + summary.failed == 8
+    for name, error in summary.failures:
+        assert "No space left on device" in error or "0 bytes free" in error, error
+        assert str(out / name) in error, error
+    assert "failed: " in str(summary)
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []   # nothing temporary
+    subprocess.run(["mount", "-o", "remount,size=50m", str(small_disk)], check=True)
+    resumed = run_batch(two, [big], out, jobs=2, show_progress=False)
+    assert (resumed.skipped, resumed.done, resumed.failed) == (summary.done, summary.failed, 0)
+    run_batch(two, [big], tmp_path / "reference", show_progress=False)
+    assert snapshot(out) == snapshot(tmp_path / "reference")
+
+
+def test_a_manifest_that_cannot_be_written_is_in_the_summary_and_leaves_nothing_temporary(inputs, tmp_path,
+                                                                                          monkeypatch):
+    import errno
+
+    from nm_filters import batch
+    real = batch.open_new
+
+    def full(path, *args, **kwargs):
+        handle = real(path, *args, **kwargs)
+        handle.write = lambda text: (_ for _ in ()).throw(OSError(errno.ENOSPC, "No space left on device"))
+        return handle
+
+    def append(handle, row):
+        raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(batch, "_append_row", append)
+    monkeypatch.setattr(batch, "open_new", full)
+    out = tmp_path / "out"
+    summary = run_batch(NOISE, [inputs], out, show_progress=False)
+    assert (summary.done, summary.failed) == (2, 0)
+    assert summary.manifest_error == (f"{out / MANIFEST}: No space left on device: rows not recorded; "
+                                      "a rerun redoes the outputs they stand for")
+    assert str(summary).endswith("manifest not written: " + summary.manifest_error)
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []
+    monkeypatch.undo()
+    assert run_batch(NOISE, [inputs], out, show_progress=False).done == 2   # redone, as said
