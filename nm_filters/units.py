@@ -39,7 +39,8 @@ def resolve_unit(filter_name: str, unit: str, vertices: np.ndarray, faces: np.nd
     """The length of one ``unit`` on the mesh ``(vertices, faces)``.
 
     Raises MeshError (naming ``unit``) when the unit is undefined: ``mean_edge`` on a mesh
-    without faces, or a zero length.
+    without faces, a zero length, or an infinite one (coordinates beyond about 1e154, whose
+    squared lengths overflow).
 
     Examples
     --------
@@ -53,21 +54,33 @@ def resolve_unit(filter_name: str, unit: str, vertices: np.ndarray, faces: np.nd
         if len(faces) == 0:
             raise MeshError(filter_name, "unit='mean_edge' needs a mesh with faces; this is a "
                             "point cloud (use unit='bbox_diag' or 'absolute')", "unit")
-        length = mean_edge_length(vertices, faces)
+        length = _quietly(mean_edge_length, vertices, faces)
     else:
-        length = bbox_diagonal(vertices)
+        length = _quietly(bbox_diagonal, vertices)
     if not length > 0:
         raise MeshError(filter_name, f"unit={unit!r} has zero length on this mesh", "unit")
-    return length
+    return _finite(filter_name, unit, length, vertices)
+
+
+def _finite(filter_name: str, unit: str, length: float, vertices: np.ndarray) -> float:
+    """``length``, or a MeshError when it overflowed: coordinates so large (beyond about 1e154)
+    that squared lengths, and so lengths and normals, are infinite in double precision."""
+    if np.isfinite(length):
+        return length
+    largest = float(np.max(np.abs(vertices)))
+    raise MeshError(filter_name, f"unit={unit!r} overflows on this mesh: its coordinates reach "
+                    f"{largest:.3g}, so its lengths and normals are infinite in double precision "
+                    "(scale the mesh down first)", "unit")
 
 
 def resolve_unit_in_background(filter_name: str, unit: str, vertices: np.ndarray,
                                faces: np.ndarray) -> Callable[[], float]:
     """:func:`resolve_unit`, with ℓ's unique edges found on a thread while the caller goes on.
 
-    Every error :func:`resolve_unit` can raise is raised here, before returning: ℓ goes to
-    the background only when it is sure to be positive (a face among the first ones has
-    an edge of non-zero length). Returns a function that waits for the length.
+    Every error :func:`resolve_unit` can raise is raised here, before returning, but an
+    infinite ℓ, which the returned function raises: ℓ goes to the background only when it is
+    sure to be positive (a face among the first ones has an edge of non-zero length).
+    Returns a function that waits for the length; callers call it before changing the mesh.
 
     Examples
     --------
@@ -82,7 +95,8 @@ def resolve_unit_in_background(filter_name: str, unit: str, vertices: np.ndarray
         if np.any(np.einsum("fkc,fkc->fk", sides, sides) > 0):
             # the sort in the background; the lengths, when asked, on both threads
             ends = in_background(unique_edge_ends, faces, len(vertices))
-            return lambda: _mean_length_on_two_threads(np.asarray(vertices, dtype=np.float64), *ends())
+            return lambda: _finite(filter_name, unit, _mean_length_on_two_threads(
+                np.asarray(vertices, dtype=np.float64), *ends()), vertices)
     length = resolve_unit(filter_name, unit, vertices, faces)
     return lambda: length
 
@@ -90,5 +104,12 @@ def resolve_unit_in_background(filter_name: str, unit: str, vertices: np.ndarray
 def _mean_length_on_two_threads(vertices: np.ndarray, first: np.ndarray, second: np.ndarray) -> float:
     """:func:`~nm_filters.kernels.geometry.mean_length`, its upper half summed on a thread."""
     lower, upper = segment_halves(first, second)
-    upper_sum = in_background(length_sum, vertices, *upper)
-    return (length_sum(vertices, *lower) + upper_sum()) / len(first)
+    upper_sum = in_background(_quietly, length_sum, vertices, *upper)
+    return (_quietly(length_sum, vertices, *lower) + upper_sum()) / len(first)
+
+
+def _quietly(function, *args):
+    """``function(*args)`` without numpy's overflow warnings (an infinite length is refused
+    by :func:`_finite` in one line instead); numpy's error state is per thread."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return function(*args)
