@@ -11,6 +11,10 @@ inputs would be cheaper still but only cover the crashes found so far; the child
 every one, including those nobody has met yet. The child's output and errors come back to
 the parent, which prints them as its own; a crash removes the temporary files the child had
 started and leaves no output.
+
+The command line forks before any pymeshlab filter has run in its process, so no OpenMP
+thread pool (pymeshlab's) or other threads exist to be lost in the child; a program that calls
+:func:`nm_filters.cli.main` after running filters itself forks a process that has.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from __future__ import annotations
 import io
 import os
 import pickle
+import re
 import selectors
 import signal
 import sys
@@ -148,8 +153,9 @@ def _remove_temporaries(folder: Path, pid: int) -> None:
     import shutil
     if not folder.is_dir():
         return
+    mine = re.compile(rf"\.nm-partial-{pid}-.+|\..+\.partial-{pid}(\.[^.]*)?")
     for path in folder.iterdir():
-        if temporary_of(path.name) and (f".partial-{pid}" in path.name or path.name.startswith(f".nm-partial-{pid}-")):
+        if temporary_of(path.name) and mine.fullmatch(path.name):
             if path.is_dir() and not path.is_symlink():
                 shutil.rmtree(path, ignore_errors=True)
             else:
