@@ -26,6 +26,7 @@ import re
 import selectors
 import signal
 import sys
+import traceback
 from pathlib import Path
 
 from .errors import NMFilterError
@@ -93,10 +94,17 @@ def isolated(what: str, func, args, folders=()) -> int:
             name = f"signal {os.WTERMSIG(status)}"
         raise NMFilterError(what, f"pymeshlab crashed ({name}) on this input (a degenerate mesh, such as "
                             "coincident vertices or collinear faces, does that to some of its filters)")
-    kind, value = pickle.loads(outcome) if outcome else ("exit", os.WEXITSTATUS(status))
-    if kind == "error":
-        raise value
+    kind, value, trace = pickle.loads(outcome) if outcome else ("exit", os.WEXITSTATUS(status), "")
+    if kind == "error":   # with the child's traceback, which --debug shows
+        raise value from _ChildTraceback(trace)
     return value
+
+
+class _ChildTraceback(Exception):
+    """The traceback of an exception raised in :func:`isolated`'s child, as text."""
+
+    def __str__(self) -> str:
+        return "in the child process:\n" + self.args[0]
 
 
 def _child(func, args, pipes) -> None:
@@ -108,13 +116,13 @@ def _child(func, args, pipes) -> None:
         sys.stdout, sys.stderr = _Forward(out, sys.stdout), _Forward(err, sys.stderr)
         os.dup2(native, 2)   # what C code writes to stderr (a dying C library's last words)
         try:
-            outcome = ("exit", int(func(args) or 0))
+            outcome = ("exit", int(func(args) or 0), "")
         except BaseException as error:   # raised again in the parent, which reports it
-            outcome = ("error", error)
+            outcome = ("error", error, traceback.format_exc())
         try:
             data = pickle.dumps(outcome)
         except Exception:
-            data = pickle.dumps(("error", NMFilterError(type(outcome[1]).__name__, str(outcome[1]))))
+            data = pickle.dumps(("error", NMFilterError(type(outcome[1]).__name__, str(outcome[1])), outcome[2]))
         while data:
             data = data[os.write(result, data):]
         code = 0
