@@ -394,7 +394,8 @@ def test_apply_saves_each_range_mesh_and_refuses_before_writing_over_one(tmp_pat
     assert sorted(p.name for p in tmp_path.glob("scan*.ply")) == names
     for name, view in zip(names, (0, 1, 2)):
         assert np.all(np.load(tmp_path / f"{name}.npz")["scan_view"] == view)
-    (tmp_path / "scan.ply").unlink()            # only a further output is in the way now
+    for name in ("scan.ply", "scan.ply.json", "scan.ply.npz"):
+        (tmp_path / name).unlink()              # only a further output is in the way now
     before = (tmp_path / names[0]).read_bytes()
     capsys.readouterr()
     assert main(argv) == 1
