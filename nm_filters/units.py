@@ -49,7 +49,7 @@ def resolve_unit(filter_name: str, unit: str, vertices: np.ndarray, faces: np.nd
     True
     """
     if unit == "absolute":
-        return 1.0
+        return _finite(filter_name, unit, 1.0 if _norms_fit(vertices) else np.inf, vertices)
     if unit == "mean_edge":
         if len(faces) == 0:
             raise MeshError(filter_name, "unit='mean_edge' needs a mesh with faces; this is a "
@@ -62,13 +62,20 @@ def resolve_unit(filter_name: str, unit: str, vertices: np.ndarray, faces: np.nd
     return _finite(filter_name, unit, length, vertices)
 
 
+def _norms_fit(vertices: np.ndarray) -> bool:
+    """Whether differences of coordinates, their squares and the normals' cross products stay
+    finite: every coordinate within ±2**510 (about 3e153). One pass over the coordinates,
+    made only for ``unit='absolute'`` (the other units find out from their own length)."""
+    return len(vertices) == 0 or float(np.max(np.abs(vertices))) <= 2.0 ** 510
+
+
 def _finite(filter_name: str, unit: str, length: float, vertices: np.ndarray) -> float:
     """``length``, or a MeshError when it overflowed: coordinates so large (beyond about 1e154)
     that squared lengths, and so lengths and normals, are infinite in double precision."""
     if np.isfinite(length):
         return length
     largest = float(np.max(np.abs(vertices)))
-    raise MeshError(filter_name, f"unit={unit!r} overflows on this mesh: its coordinates reach "
+    raise MeshError(filter_name, f"unit={unit!r} cannot be used on this mesh: its coordinates reach "
                     f"{largest:.3g}, so its lengths and normals are infinite in double precision "
                     "(scale the mesh down first)", "unit")
 

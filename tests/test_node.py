@@ -243,7 +243,7 @@ def test_noise_after_remeshing_uses_clean_and_new_positions():
     assert used == pytest.approx(expected, rel=1e-12) and abs(used - current) > 1e-6 * current
 
 
-@pytest.mark.parametrize("unit", ["mean_edge", "bbox_diag"])
+@pytest.mark.parametrize("unit", ["mean_edge", "bbox_diag", "absolute"])
 def test_coordinates_whose_lengths_overflow_are_a_mesh_error_before_anything_changes(tmp_path, unit, capsys):
     """A double-precision PLY with coordinates of 1e300: ℓ was inf and the noise "succeeded"
     moving no vertex."""
@@ -258,12 +258,12 @@ def test_coordinates_whose_lengths_overflow_are_a_mesh_error_before_anything_cha
     before = huge.current_mesh().vertex_matrix().copy()
     with warnings.catch_warnings():
         warnings.simplefilter("error")   # no overflow warning on the way either
-        with pytest.raises(MeshError, match=rf"parameter 'unit': unit='{unit}' overflows on this mesh: its "
-                           r"coordinates reach 1e\+300"):
+        with pytest.raises(MeshError, match=rf"parameter 'unit': unit='{unit}' cannot be used on this mesh: its "
+                           r"coordinates reach 1e\+300, so its lengths and normals are infinite"):
             nm_filters.apply_coord_noise_gaussian(huge, unit=unit, seed=1)
     assert np.array_equal(huge.current_mesh().vertex_matrix(), before) and nm_filters.history(huge) == []
     huge.save_current_mesh(str(tmp_path / "huge.ply"), binary=False)
     assert main(["apply", "apply_coord_noise_gaussian", str(tmp_path / "huge.ply"), str(tmp_path / "o.ply"),
                  "--param", f"unit={unit}"]) == 1
     err = capsys.readouterr().err.splitlines()
-    assert len(err) == 1 and "overflows on this mesh" in err[0] and not (tmp_path / "o.ply").exists()
+    assert len(err) == 1 and "cannot be used on this mesh" in err[0] and not (tmp_path / "o.ply").exists()
