@@ -98,6 +98,10 @@ def _unchanged(unit):
             "unchanged": "every face is degenerate (zero area): no normal to filter"}
 
 
+#: The most iterations of any kind a denoiser accepts (far above any useful count: the automatic
+#: counts are at most 30), so that a count such as 2**31 - 1 is refused before any work instead
+#: of running for ever.
+MAX_ITERATIONS = 1000
 _NORMAL_ITERATIONS = "Normal filtering iterations."
 _WHY = "docs/denoising_and_metrics.md, 'How the defaults were chosen'"   # the measured figures
 _VERTEX_ITERATIONS = "Vertex update iterations (x_i += mean over incident faces of n (n·(c - x_i)))."
@@ -113,8 +117,8 @@ _VERTEX_ITERATIONS = "Vertex update iterations (x_i += mean over incident faces 
     Int("normal_iterations", None, _NORMAL_ITERATIONS + " None: round(50 η²), clamped to 2–30, η the mesh's "
         "noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces; the count used and η are in the "
         "history's info (the authors' code runs 20 whatever the noise; " + _WHY + ").",
-        low=0, allow_none=True),
-    Int("vertex_iterations", 10, _VERTEX_ITERATIONS, low=0),
+        low=0, high=MAX_ITERATIONS, allow_none=True),
+    Int("vertex_iterations", 10, _VERTEX_ITERATIONS, low=0, high=MAX_ITERATIONS),
 ])
 def apply_coord_denoise_bilateral_normal(ms, *, sigma_s, sigma_r, normal_iterations, vertex_iterations):
     """Bilateral normal filtering (Zheng et al. 2011, local iterative scheme).
@@ -152,9 +156,9 @@ def apply_coord_denoise_bilateral_normal(ms, *, sigma_s, sigma_r, normal_iterati
     Float("sigma_r", 0.6, "Range Gaussian width on guidance-normal differences (the authors' code: 0.35; 0.6 "
           "goes with 3 vertex iterations per round, " + _WHY + ").", low=0.0, low_open=True),
     Int("normal_iterations", 10, "Rounds of one guided normal filtering step followed by the vertex update "
-        "(the authors' code: 20; " + _WHY + ").", low=0),
+        "(the authors' code: 20; " + _WHY + ").", low=0, high=MAX_ITERATIONS),
     Int("vertex_iterations", 3, _VERTEX_ITERATIONS + " Per round (the authors' code: 10; 3 goes with "
-        "sigma_r 0.6, see there).", low=0),
+        "sigma_r 0.6, see there).", low=0, high=MAX_ITERATIONS),
 ])
 def apply_coord_denoise_guided_normal(ms, *, radius, sigma_s, sigma_r, normal_iterations, vertex_iterations):
     """Guided normal filtering (Zhang et al. 2015, local scheme).
@@ -197,9 +201,9 @@ def apply_coord_denoise_guided_normal(ms, *, radius, sigma_s, sigma_r, normal_it
           low=0.0, high=1.0, high_open=True),
     Int("normal_iterations", None, _NORMAL_ITERATIONS + " The paper's n1. None: round(40 η²), clamped to 2–30, "
         "η the mesh's noise level, the median of ‖n_i − n_j‖ over edge-adjacent faces; the count used and η "
-        "are in the history's info.", low=0, allow_none=True),
+        "are in the history's info.", low=0, high=MAX_ITERATIONS, allow_none=True),
     Int("vertex_iterations", 10, _VERTEX_ITERATIONS + " The paper's n2 (the authors' reference code, "
-        "GuidedDenoising: T 0.5, n1 20, n2 50; why T 0.3 and n2 10: " + _WHY + ").", low=0),
+        "GuidedDenoising: T 0.5, n1 20, n2 50; why T 0.3 and n2 10: " + _WHY + ").", low=0, high=MAX_ITERATIONS),
 ])
 def apply_coord_denoise_feature_preserving(ms, *, threshold, normal_iterations, vertex_iterations):
     """Fast and effective feature-preserving mesh denoising (Sun et al. 2007).
