@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
 import json
 import os
 import shutil
@@ -37,14 +38,15 @@ from pathlib import Path
 from .batch_options import FORMATS, add_arguments, limits_from_args
 from .errors import NMFilterError, ParameterError, run_guarded
 from .loading import load
-from .outputs import file_sha256, further_outputs, ground_truth_path, save_result, sidecar_path, temporary_of
+from .outputs import (file_sha256, further_outputs, ground_truth_path, open_new, save_result, sidecar_path,
+                      temporary_of)
 from .pipeline import Pipeline, pymeshlab_defaults
 from .pipeline_files import load_pipeline
 from .progress import progress
 from .workers import Limits, dask_results, local_results
 
 __all__ = ["MESH_SUFFIXES", "MANIFEST", "BatchSummary", "find_inputs", "plan",
-           "manifest_row", "run_task", "run_tasks", "check_executor", "run_batch", "read_manifest", "run_from_args",
+           "manifest_row", "run_lock", "run_task", "run_tasks", "check_executor", "run_batch", "read_manifest", "run_from_args",
            "script_main"]
 
 MESH_SUFFIXES = {".obj", ".ply", ".off", ".stl", ".tri", ".asc", ".xyz", ".pts", ".3ds",
@@ -58,7 +60,8 @@ _PYMESHLAB_LOCK = threading.Lock()  # pymeshlab is not thread-safe: one task per
 
 @dataclass
 class BatchSummary:
-    """What a batch run did: counts, the failures and the wall time.
+    """What a batch run did: counts, the failures and the wall time; ``manifest_error`` says
+    why ``manifest.jsonl`` could not be written (a full disk), if it could not.
 
     Examples
     --------
@@ -72,11 +75,13 @@ class BatchSummary:
     failed: int = 0
     seconds: float = 0.0
     failures: list = field(default_factory=list)
+    manifest_error: str | None = None
 
     def __str__(self) -> str:
         text = (f"{self.done} done, {self.skipped} skipped, {self.failed} failed "
                 f"in {self.seconds:.1f} s")
-        return "\n".join([text] + [f"  failed: {out}: {err}" for out, err in self.failures])
+        lines = [text] + [f"  failed: {out}: {err}" for out, err in self.failures]
+        return "\n".join(lines + ([f"  manifest not written: {self.manifest_error}"] if self.manifest_error else []))
 
 
 def find_inputs(sources, output_dir=None) -> list[tuple[Path, str]]:
@@ -108,6 +113,18 @@ def find_inputs(sources, output_dir=None) -> list[tuple[Path, str]]:
         else:
             raise FileNotFoundError(f"input {source} not found")
     return found
+
+
+def _refuse_inputs_inside_output(inputs, output_dir: Path) -> None:
+    """Refuse an input folder that is the output folder or inside it: the files of the output
+    folder are never taken as inputs, so such a folder would give none."""
+    out = output_dir.resolve()
+    for source in inputs:
+        source = Path(source)
+        if source.is_dir() and (source.resolve() == out or out in source.resolve().parents):
+            where = "is" if source.resolve() == out else "is inside"
+            raise ParameterError("run", f"the input folder {source} {where} the output folder {output_dir}, "
+                                 "whose files are never taken as inputs; choose another --output", "output")
 
 
 def _named_task(out: str, name: str, variant: str, digest, pipeline: Pipeline, error: str) -> dict:
@@ -168,7 +185,43 @@ def plan(pipeline: Pipeline, inputs, output_dir, fmt: str = "ply") -> list[dict]
                           "input_error": error, "variant": variant, "output": out,
                           "output_dir": str(output_dir), "recipe": pipeline.recipe_hash(variant),
                           "pipeline": data, "pymeshlab_defaults": defaults})
+    _refuse_shared_names(tasks, pipeline)
     return sorted(tasks, key=lambda t: t["output"])
+
+
+def _further_names(steps, out: str) -> list[str]:
+    """Every name a mesh added by one of ``steps`` may be written under beside ``out``
+    (:func:`nm_filters.outputs.further_outputs`: ``<out stem>-<mesh label>.<fmt>``), known
+    from the parameters alone: the range meshes of ``generate_virtual_scan``, labelled
+    ``virtual_scan_view<k>`` for camera k (a camera that sees nothing adds none). Its other
+    outputs and every other step leave one mesh, the output itself."""
+    from .registry import get_spec
+    stem, fmt = out.rsplit(".", 1)
+    names = []
+    for step in steps:
+        if step.filter == "generate_virtual_scan":
+            values = get_spec(step.filter).resolve(dict(step.params))
+            if values["output"] == "range_meshes":
+                views = (1 if values["camera_position"] is not None else values["view_count"]
+                         if values["view_count"] is not None else len(values["viewpoints"]))
+                names += [f"{stem}-virtual_scan_view{k}.{fmt}" for k in range(views)]
+    return names
+
+
+def _refuse_shared_names(tasks: list[dict], pipeline: Pipeline) -> None:
+    """Refuse two outputs of a run that would share a name, an output and a further mesh of
+    another's (a variant named like another variant's range meshes), before anything runs."""
+    writers = {}
+    for task in sorted(tasks, key=lambda t: t["output"]):
+        for name in [task["output"]] + _further_names(pipeline.variants[task["variant"]], task["output"]):
+            first = writers.setdefault(name, task["output"])
+            if first != task["output"]:
+                raise ParameterError("run", f"{name} would be written twice, as {_role(name, first)} and "
+                                     f"as {_role(name, task['output'])}: rename a variant or an input", "variant")
+
+
+def _role(name: str, output: str) -> str:
+    return f"the output {output}" if output == name else f"a mesh the steps of {output} add"
 
 
 def manifest_row(task: dict, status: str, **more) -> dict:
@@ -292,32 +345,107 @@ def _still_valid(row: dict | None, task: dict, output_dir: Path) -> bool:
 
 
 def _append_row(handle, row: dict) -> None:
-    # flushed, not fsynced: a row lost in a crash only makes the next run redo that output
-    handle.write(json.dumps(row, sort_keys=True) + "\n")
-    handle.flush()
+    # written, not fsynced: a row lost in a crash only makes the next run redo that output
+    handle.write((json.dumps(row, sort_keys=True) + "\n").encode("utf-8"))
+
+
+def _refuse_links(output_dir: Path) -> None:
+    """A run never writes through a symbolic link: the manifest being one is refused (its
+    other files are written under temporary names and renamed over whatever is there)."""
+    path = output_dir / MANIFEST
+    if path.is_symlink():
+        raise NMFilterError("run", f"{path} is a symbolic link (to {os.readlink(path)}): a run never "
+                            "writes through one; remove it or choose another --output", "output")
+
+
+def _open_manifest(output_dir: Path):
+    fd = os.open(output_dir / MANIFEST, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_NOFOLLOW
+                 | os.O_CLOEXEC, 0o644)
+    return os.fdopen(fd, "ab", buffering=0)   # unbuffered: a failed write leaves nothing to flush
 
 
 def _write_manifest(output_dir: Path, rows: list[dict]) -> None:
     tmp = output_dir / f".{MANIFEST}.partial"
-    tmp.write_text("".join(json.dumps(r, sort_keys=True) + "\n" for r in rows), encoding="utf-8")
-    os.replace(tmp, output_dir / MANIFEST)
-
-
-def _acquire(output_dir: Path) -> Path:
-    lock = output_dir / _LOCK_FILE
     try:
-        fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-    except FileExistsError:
+        with open_new(tmp, "w", encoding="utf-8") as handle:
+            handle.write("".join(json.dumps(r, sort_keys=True) + "\n" for r in rows))
+        os.replace(tmp, output_dir / MANIFEST)
+    finally:
+        tmp.unlink(missing_ok=True)   # left only by a failure
+
+
+def _manifest_error(output_dir: Path, error: OSError) -> str:
+    return (f"{output_dir / MANIFEST}: {error.strerror or error}: rows not recorded; "
+            "a rerun redoes the outputs they stand for")
+
+
+@contextlib.contextmanager
+def run_lock(output_dir):
+    """Hold the lock of ``output_dir`` for a run: one run per output folder at a time.
+
+    An operating-system lock (``flock``) on ``.nm-run.lock`` in the folder, which the kernel
+    releases when its holder dies, however it dies: a lock file left by a killed run is taken
+    over by the next run, and runs that start at once over it never hold it together (the
+    file is unlinked only by its holder, which a run checks after locking). While one run
+    holds it, another is refused at once with an :class:`~nm_filters.errors.NMFilterError`
+    "another run is writing into DIR". The file is opened without following a symbolic link
+    (one is refused). A file system without ``flock`` (some network ones) refuses the run.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> with run_lock(folder):
+    ...     with run_lock(folder):
+    ...         pass  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    nm_filters.errors.NMFilterError: run: another run (pid ...) is writing into ...
+    """
+    import fcntl
+    output_dir = Path(output_dir)
+    lock = output_dir / _LOCK_FILE
+    while True:
         try:
-            pid = int(lock.read_text() or 0)
-            os.kill(pid, 0)
-        except (ValueError, ProcessLookupError, PermissionError):
-            lock.unlink(missing_ok=True)  # left by a run that was killed
-            return _acquire(output_dir)
-        raise NMFilterError("run", f"another run (pid {pid}) is writing into {output_dir}") from None
-    with os.fdopen(fd, "w") as handle:
-        handle.write(str(os.getpid()))
-    return lock
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+        except OSError as error:
+            raise NMFilterError("run", f"cannot open the lock file {lock}: {error.strerror or error} "
+                                "(a symbolic link is never followed)") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as error:
+            os.close(fd)
+            if error.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise NMFilterError("run", f"cannot lock {lock}: {error.strerror or error}") from None
+            holder = _lock_holder(lock)
+            raise NMFilterError("run", f"another run{holder} is writing into {output_dir}") from None
+        try:
+            same = os.fstat(fd).st_ino == os.stat(lock, follow_symlinks=False).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)   # the holder before us unlinked it after we opened it: lock the new one
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, str(os.getpid()).encode())
+        yield lock
+    finally:
+        with contextlib.suppress(OSError):
+            lock.unlink()   # while still locked: whoever locks the unlinked file sees it is stale
+        os.close(fd)
+
+
+def _lock_holder(lock: Path) -> str:
+    try:
+        fd = os.open(lock, os.O_RDONLY | os.O_NOFOLLOW)
+        try:
+            text = os.read(fd, 32).decode().strip()
+        finally:
+            os.close(fd)
+    except (OSError, UnicodeDecodeError):
+        return ""
+    return f" (pid {text})" if text.isdigit() else ""
 
 
 def _task_files(task: dict) -> list[str]:
@@ -448,6 +576,8 @@ def run_batch(pipeline, inputs, output_dir, *, jobs: int = 1, scheduler: str | N
     check_executor(jobs, scheduler)
     pipeline.validate()
     output_dir = Path(output_dir)
+    inputs = list(inputs)
+    _refuse_inputs_inside_output(inputs, output_dir)
     found = find_inputs(inputs, output_dir)
     if not found:
         raise ParameterError("run", "no mesh files in the inputs (looked for "
@@ -512,8 +642,8 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
     limits = limits or Limits()
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
-    lock = _acquire(output_dir)
-    try:
+    with run_lock(output_dir):
+        _refuse_links(output_dir)
         named = [t for t in tasks if not t.get("output_error")]
         _clean_leftovers(output_dir, named)
         previous = read_manifest(output_dir)
@@ -535,21 +665,26 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
                 summary.skipped += 1
             else:
                 todo.append({**task, "overwrite": True} if overwrite else task)
-        with open(output_dir / MANIFEST, "a", encoding="utf-8") as handle:
+        with _open_manifest(output_dir) as handle:
             results = _executor_results(todo, jobs, scheduler, worker, limits) if todo else iter(())
             for row in progress(results, total=len(todo), desc=desc,
                                 enabled=show_progress and bool(todo)):
-                _append_row(handle, row)
+                if summary.manifest_error is None:
+                    try:
+                        _append_row(handle, row)
+                    except OSError as error:   # a full disk: the run goes on, its summary says so
+                        summary.manifest_error = _manifest_error(output_dir, error)
                 rows[row["output"]] = row
                 if row["status"] == "done":
                     summary.done += 1
                 else:
                     summary.failed += 1
                     summary.failures.append((row["output"], row["error"]))
-        _write_manifest(output_dir, [rows[t["output"]] for t in tasks])
+        try:
+            _write_manifest(output_dir, [rows[t["output"]] for t in tasks])
+        except OSError as error:
+            summary.manifest_error = summary.manifest_error or _manifest_error(output_dir, error)
         _clean_leftovers(output_dir, named)   # of workers killed by a limit, or lost on Dask
-    finally:
-        lock.unlink(missing_ok=True)
     summary.failures.sort()
     summary.seconds = time.perf_counter() - start
     return rows, summary
@@ -558,7 +693,7 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
 def run_from_args(pipeline, args) -> int:
     """Run a batch from parsed :func:`add_arguments` options; print the summary.
 
-    Returns 0, or 1 when any output failed.
+    Returns 0, or 1 when any output failed or the manifest could not be written.
 
     Examples
     --------
@@ -570,7 +705,7 @@ def run_from_args(pipeline, args) -> int:
                         fmt=args.format, seed=args.seed, show_progress=not args.quiet,
                         limits=limits, overwrite=args.overwrite)
     print(summary)
-    return 1 if summary.failed else 0
+    return 1 if summary.failed or summary.manifest_error else 0
 
 
 def script_main(pipeline: Pipeline, argv=None) -> int:
