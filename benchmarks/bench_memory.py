@@ -12,15 +12,27 @@
    finished tasks. Target: no worker's RSS, over the whole run, more than 150 MB above the
    largest after the first 100 tasks.
 
+3. ``--sweep``: every filter of the node, topology, patch, sensor and denoise categories,
+   each in a fresh child process: ``--sweep-calls`` calls on fresh MeshSets loaded from a
+   PLY of ``create_sphere(subdiv=6)`` (40 962 vertices, 81 920 faces), resident memory
+   (after ``malloc_trim``) after ``--sweep-warmup`` calls and at the end. Printed: the
+   growth of each filter. Target: at most +10 MB over 100 calls; and ``--removals`` calls of
+   ``meshing_remove_random_vertices`` on the same sphere, at most +30 MB over 2 000.
+
     python benchmarks/bench_memory.py [--calls 2000] [--tasks 2000] [--jobs 2] [--every 250]
                                       [--no-recycling]
+    python benchmarks/bench_memory.py --sweep [--sweep-calls 100] [--sweep-warmup 10]
+                                      [--removals 2000] [--only WORD ...]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
+import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -32,6 +44,7 @@ import nm_filters
 from nm_filters.batch import MANIFEST, run_batch
 from nm_filters.pipeline import Pipeline, Step
 from nm_filters.workers import Limits, resident_bytes
+from probe_leaks import rss_mb
 
 MB = 2 ** 20
 CYCLE = [("apply_coord_noise_gaussian", {}), ("apply_coord_noise_exponential", {}),
@@ -61,6 +74,57 @@ def one_process(source: Path, calls: int, every: int) -> None:
             print(f"  call {k:5d}: RSS {rss / MB:7.1f} MB{growth}  ({time.perf_counter() - start:6.1f} s)",
                   flush=True)
     print(f"  end: {(resident_bytes() - at_100) / MB:+.1f} MB since call 100 (target <= +300)")
+
+
+SWEEP_CATEGORIES = ("node", "topology", "patch", "sensor", "denoise")
+
+
+def sweep_one(name: str, calls: int, warmup: int) -> dict:
+    """``calls`` calls of the nm filter ``name`` in this process, each on a fresh MeshSet
+    loaded from a PLY of ``create_sphere(subdiv=6)``; resident memory after ``warmup`` calls
+    and at the end."""
+    folder = Path(tempfile.mkdtemp(prefix="bench_memory_"))
+    try:
+        source = folder / "sphere.ply"
+        ms = pymeshlab.MeshSet()
+        ms.create_sphere(subdiv=6)
+        ms.save_current_mesh(str(source))
+        del ms
+        spec = nm_filters.get_spec(name)
+        start, at_warmup = time.perf_counter(), None
+        for k in range(calls + warmup):
+            if k == warmup:
+                at_warmup, start = rss_mb(), time.perf_counter()
+            ms = pymeshlab.MeshSet()
+            ms.load_new_mesh(str(source))
+            nm_filters.apply_filter(ms, name, **({"seed": k + 1} if spec.random else {}))
+            del ms
+        return {"name": name, "calls": calls, "before": at_warmup, "growth": rss_mb() - at_warmup,
+                "seconds": (time.perf_counter() - start) / calls}
+    finally:
+        shutil.rmtree(folder)
+
+
+def sweep(calls: int, warmup: int, removals: int, only: list[str] | None) -> None:
+    names = [n for c in SWEEP_CATEGORIES for n in nm_filters.list_filters(c)]
+    if only:
+        names = [n for n in names if any(word in n for word in only)]
+    runs = [(n, calls) for n in names] + ([("meshing_remove_random_vertices", removals)] if removals else [])
+    print(f"sweep: fresh MeshSet per call, create_sphere(subdiv=6) (40 962 vertices) from PLY, "
+          f"{warmup} warm-up calls, RSS after malloc_trim; one child process per row")
+    print(f"| filter | calls | RSS after warm-up | growth | s/call |\n|---|---|---|---|---|")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(Path(__file__).resolve().parents[1])] + sys.path))
+    for name, count in runs:
+        out = subprocess.run([sys.executable, __file__, "--sweep-one", name, "--sweep-calls", str(count),
+                              "--sweep-warmup", str(warmup)], capture_output=True, text=True, env=env)
+        if out.returncode:
+            print(f"| `{name}` | {count} | failed: {out.stderr.strip().splitlines()[-1:]} | | |", flush=True)
+            continue
+        row = json.loads(out.stdout.strip().splitlines()[-1])
+        target = 30 if count >= 2000 else 10 * max(1, count // 100)
+        flag = "" if row["growth"] <= target else f" (over {target})"
+        print(f"| `{name}` | {count} | {row['before']:.1f} MB | {row['growth']:+.1f} MB{flag} | "
+              f"{row['seconds']:.3f} |", flush=True)
 
 
 def _workers() -> dict[int, int]:
@@ -146,7 +210,19 @@ def main() -> None:
     parser.add_argument("--every", type=int, default=250)
     parser.add_argument("--no-recycling", action="store_true",
                         help="workers never replaced (to see what recycling saves)")
+    parser.add_argument("--sweep", action="store_true", help="the registry-wide one-process table")
+    parser.add_argument("--sweep-calls", type=int, default=100)
+    parser.add_argument("--sweep-warmup", type=int, default=10)
+    parser.add_argument("--removals", type=int, default=2000)
+    parser.add_argument("--only", nargs="*", help="sweep only filters whose name contains one of these")
+    parser.add_argument("--sweep-one", help=argparse.SUPPRESS)   # the child's entry point
     args = parser.parse_args()
+    if args.sweep_one:
+        print(json.dumps(sweep_one(args.sweep_one, args.sweep_calls, args.sweep_warmup)))
+        return
+    if args.sweep:
+        sweep(args.sweep_calls, args.sweep_warmup, args.removals, args.only)
+        return
     limits = Limits(max_tasks=10 ** 9, recycle_growth=None) if args.no_recycling else Limits()
     folder = Path(tempfile.mkdtemp(prefix="bench_memory_"))
     try:

@@ -12,10 +12,14 @@ pymeshlab has no setters; this module knows the paths that work (see DESIGN.md):
   last place of the larger of the two;
 * a point cloud (the morph filter needs faces) goes through three fresh attributes and
   ``compute_coord_by_function``;
-* selections are written with ``compute_selection_by_condition_per_*``: on the index
-  (``vi``/``fi``) for a mask of few runs on a mesh that is not large, else through a fresh
-  scalar custom attribute ``nm_sel_v<k>`` / ``nm_sel_f<k>`` (attributes cannot be overwritten
-  or deleted, and pymeshlab never frees them: 8 bytes per element for the process's life);
+* selections: a vertex mask of more than a few runs is transferred
+  (``transfer_attributes_per_vertex``) from a temporary point cloud at the same coordinates
+  whose quality carries it, which keeps nothing for the process's life; other masks are
+  written with ``compute_selection_by_condition_per_*`` on the index (``vi``/``fi``: a
+  ``?:`` tree over the runs, which MeshLab keeps about 27 bytes per run boundary of), and a
+  face mask of too many runs for that through a fresh scalar custom attribute
+  ``nm_sel_f<k>`` (attributes cannot be overwritten or deleted, and pymeshlab never frees
+  them: 8 bytes per face for the process's life);
 * normals come from pymeshlab: unit face normals, then their simple average.
 """
 
@@ -251,15 +255,23 @@ def _morph_coordinates(ms, coordinates: np.ndarray) -> None:
         ms.set_current_mesh(current)
 
 
-def _load_point_cloud(ms, coordinates: np.ndarray) -> None:
-    """Add ``coordinates`` to the MeshSet as a new, current point cloud.
+def _load_point_cloud(ms, coordinates: np.ndarray, quality: np.ndarray | None = None,
+                      normals: np.ndarray | None = None) -> None:
+    """Add ``coordinates`` (and, if given, one ``quality`` or one row of ``normals`` per point)
+    to the MeshSet as a new, current point cloud.
 
     Through a temporary binary PLY in this process's private folder, which
     pymeshlab reads straight into the MeshSet: faster than ``pymeshlab.Mesh`` + ``add_mesh``,
-    which build the mesh and then copy it. Doubles round-trip exactly.
+    which build the mesh and then copy it. Doubles round-trip exactly; the quality is
+    MeshLab's vertex quality, not a custom attribute (which would never be freed).
     """
+    columns = (["x", "y", "z"] + ([] if quality is None else ["quality"])
+               + ([] if normals is None else ["nx", "ny", "nz"]))
     header = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(coordinates)}\n"
-              "property double x\nproperty double y\nproperty double z\nend_header\n")
+              + "".join(f"property double {c}\n" for c in columns) + "end_header\n")
+    extra = [a for a in (quality, normals) if a is not None]
+    if extra:
+        coordinates = np.column_stack([coordinates, *extra])
     handle, path = tempfile.mkstemp(suffix=".ply", dir=_temporary_folder())
     try:
         with os.fdopen(handle, "wb") as file:
@@ -404,57 +416,65 @@ def set_face_selection(ms, mask: np.ndarray) -> None:
 
 def _set_selection(ms, mask: np.ndarray, element: str) -> None:
     mesh = ms.current_mesh()
-    if element == "v":
-        count, add, select, what, index, selected = (
-            mesh.vertex_number(), add_vertex_attribute, ms.compute_selection_by_condition_per_vertex,
-            "vertex", "vi", mesh.selected_vertex_number)
-    else:
-        count, add, select, what, index, selected = (
-            mesh.face_number(), add_face_attribute, ms.compute_selection_by_condition_per_face,
-            "face", "fi", mesh.selected_face_number)
+    count = mesh.vertex_number() if element == "v" else mesh.face_number()
     mask = np.asarray(mask, dtype=bool)
     if mask.shape != (count,):
-        raise ValueError(f"{what} mask has the wrong length")
+        raise ValueError(f"{'vertex' if element == 'v' else 'face'} mask has the wrong length")
     _changing(ms)
+    select = _selector(ms, element)
     if not mask.any() or mask.all():   # no attribute (they are never freed)
         select(condselect="1 > 0" if mask.any() else "0 > 1")  # pymeshlab has no true/false literals
         return
-    condition = _index_condition(mask, index) if count <= _CONDITION_MAX_ELEMENTS else None
-    if condition is not None:
-        try:
-            select(condselect=condition)
-            if selected() == int(mask.sum()):
-                return
-        except (pymeshlab.PyMeshLabException, RuntimeError):  # too long for MeshLab's parser
-            pass
+    index = "vi" if element == "v" else "fi"
+    bounds = _run_bounds(mask)
+    if len(bounds) > 2 * _CONDITION_RUNS:
+        if _select_vertices_by_transfer(ms, mask) if element == "v" else _select_faces_by_codes(ms, mask):
+            return
+    passes = _index_trees(mask, index)
+    if len(passes) <= _MAX_PASSES and len(bounds) * _BYTES_PER_BOUND <= 2 * count:   # a quarter of an attribute
+        if _run_passes(ms, element, passes, mask):
+            return
+    _select_by_attribute(ms, mask, element)
+
+
+def _selector(ms, element: str):
+    return (ms.compute_selection_by_condition_per_vertex if element == "v"
+            else ms.compute_selection_by_condition_per_face)
+
+
+def _selection_is(ms, element: str, mask: np.ndarray) -> bool:
+    return np.array_equal(vertex_selection(ms) if element == "v" else face_selection(ms), mask)
+
+
+def _select_by_attribute(ms, mask: np.ndarray, element: str) -> None:
+    """The last resort: a fresh scalar attribute (8 B per element that pymeshlab never frees)."""
     name = _fresh_attribute_name(ms, f"nm_sel_{element}", element)
-    add(ms, name, mask.astype(np.float64))
-    select(condselect=f"{name} > 0.5")
+    (add_vertex_attribute if element == "v" else add_face_attribute)(ms, name, mask.astype(np.float64))
+    _selector(ms, element)(condselect=f"{name} > 0.5")
 
 
-#: A selection of at most this many runs of consecutive indices, on a mesh of at most this
-#: many elements, is written as a condition on the index (no attribute, which pymeshlab would
-#: never free); longer conditions fail in MeshLab's parser (beyond about 900 runs) or cost more
-#: time than the memory is worth (about 1 µs per element).
-_CONDITION_MAX_RUNS = 512
-_CONDITION_MAX_ELEMENTS = 200_000
+#: A condition on the index is not free either: MeshLab keeps about this many bytes per bound
+#: (start or end of a run) of a ``?:`` tree for the life of the process (measured: 37.7 KB a
+#: call for a 19 000-character tree), against 8 bytes per element for an attribute. So a
+#: mask of more than this many runs goes through :func:`_select_vertices_by_transfer` or
+#: :func:`_select_faces_by_codes` (nothing kept); where they cannot, conditions on the index
+#: are used while they keep at most a quarter of what an attribute would, in at most this
+#: many passes.
+_BYTES_PER_BOUND = 27
+_CONDITION_RUNS = 64
+_MAX_PASSES = 4
+#: Each pass is a condition of at most this many characters (MeshLab's parser refuses 20 000),
+#: OR-ed with the selection so far; parsing costs about 2.4 µs a character (≈ 0.05 s a full
+#: pass), evaluating about 0.05 µs an element.
+_PASS_CHARACTERS = 19_000
 
 
-def _index_condition(mask: np.ndarray, index: str) -> str | None:
-    """A MeshLab condition on ``index`` (``vi`` or ``fi``) true exactly where ``mask`` is: a
-    balanced tree of ``?:`` over the starts and ends of its runs (log-depth to evaluate), or
-    None if it has more than :data:`_CONDITION_MAX_RUNS` runs.
+def _run_bounds(mask: np.ndarray) -> list:
+    """Starts and ends of the runs of ``mask``, alternating (inside after an odd count)."""
+    return np.flatnonzero(np.diff(mask.astype(np.int8), prepend=0, append=0)).tolist()
 
-    Examples
-    --------
-    >>> _index_condition(np.array([0, 1, 1, 0, 1], bool), "vi")
-    '(vi<4?(vi<3?(vi<1?0:1):0):(vi<5?1:0))'
-    """
-    steps = np.flatnonzero(np.diff(mask.astype(np.int8), prepend=0, append=0))
-    if len(steps) > 2 * _CONDITION_MAX_RUNS:
-        return None
-    bounds = steps.tolist()   # starts and ends of the runs, alternating: inside after an odd count
 
+def _bounds_tree(bounds: list, index: str) -> str:
     def tree(lo: int, hi: int, inside: bool) -> str:
         if lo == hi:
             return "1" if inside else "0"
@@ -462,6 +482,181 @@ def _index_condition(mask: np.ndarray, index: str) -> str | None:
         return (f"({index}<{bounds[mid]}?{tree(lo, mid, inside)}:"
                 f"{tree(mid + 1, hi, inside != ((mid - lo) % 2 == 0))})")
     return tree(0, len(bounds), False)
+
+
+def _index_trees(mask: np.ndarray, index: str) -> list[str]:
+    """Conditions on ``index`` whose OR is ``mask``: each a :func:`_bounds_tree` over whole
+    runs, of at most :data:`_PASS_CHARACTERS` characters, guarded by the range of indices it
+    covers (an element outside it costs two comparisons).
+
+    Examples
+    --------
+    >>> _index_trees(np.array([0, 1, 1, 0, 1], bool), "fi")
+    ['(fi<1?0:(fi>=5?0:(fi<4?(fi<3?(fi<1?0:1):0):(fi<5?1:0))))']
+    """
+    bounds = _run_bounds(mask)
+    # characters a bound adds to a tree: "(i<B?" + ":" + ")" and one leaf
+    costs = np.char.str_len(np.array(bounds).astype(str)) + len(index) + 6
+    run_costs = np.cumsum(costs[0::2] + costs[1::2])
+    trees, run = [], 0
+    while 2 * run < len(bounds):
+        room = _PASS_CHARACTERS - 40 + (run_costs[run - 1] if run else 0)   # 40: the guards
+        end = max(run + 1, int(np.searchsorted(run_costs, room, side="right")))
+        chunk = bounds[2 * run:2 * end]
+        trees.append(f"({index}<{chunk[0]}?0:({index}>={chunk[-1]}?0:{_bounds_tree(chunk, index)}))")
+        run = end
+    return trees
+
+
+def _run_passes(ms, element: str, passes: list[str], mask: np.ndarray) -> bool:
+    """Select the OR of the :func:`_index_trees` ``passes``, one filter call each (every call
+    after the first keeps what is selected); whether the selection is then ``mask``."""
+    select, keep = _selector(ms, element), "vsel" if element == "v" else "fsel"
+    try:
+        for k, condition in enumerate(passes):
+            select(condselect=f"({keep}>0?1:{condition})" if k else condition)
+    except (pymeshlab.PyMeshLabException, RuntimeError):
+        return False
+    return _selection_is(ms, element, mask)
+
+
+def _select_vertices_by_transfer(ms, mask: np.ndarray) -> bool:
+    """Select ``mask`` by ``transfer_attributes_per_vertex`` of the selection of a temporary
+    point cloud at the same coordinates (its quality, read from a PLY, carries the mask: no
+    attribute). Each vertex takes the selection of the nearest point, at distance 0, so the
+    result is exact unless coincident vertices differ in ``mask``; those are then corrected
+    by conditions on the index. Nothing else of the mesh changes (its quality neither).
+    Returns whether the selection is ``mask``."""
+    current = ms.current_mesh_id()
+    select = ms.compute_selection_by_condition_per_vertex
+    select(condselect="0 > 1")   # the transfer only adds to the selection
+    _load_point_cloud(ms, ms.current_mesh().vertex_matrix(), quality=mask)
+    cloud = ms.current_mesh_id()
+    try:
+        select(condselect="q > 0.5")
+        ms.transfer_attributes_per_vertex(sourcemesh=cloud, targetmesh=current, vertexsampling=True,
+                                          geomtransfer=False, normaltransfer=False, colortransfer=False,
+                                          qualitytransfer=False, selectiontransfer=True,
+                                          qualitydistance=False, savebarycentric=False, onselected=False)
+    finally:
+        ms.set_current_mesh(cloud)
+        ms.delete_current_mesh()
+        ms.set_current_mesh(current)
+    wrong = vertex_selection(ms) != mask
+    if not wrong.any():
+        return True
+    flips = _index_trees(wrong, "vi")   # coincident vertices that differ: flip them
+    if len(flips) > _MAX_PASSES:
+        return False
+    try:
+        for condition in flips:
+            select(condselect=f"({condition}>0?(vsel>0?0:1):vsel)")
+    except (pymeshlab.PyMeshLabException, RuntimeError):
+        return False
+    return _selection_is(ms, "v", mask)
+
+
+def _select_faces_by_codes(ms, mask: np.ndarray) -> bool:
+    """Select ``mask`` through codes carried in the vertex normals (nothing kept for the
+    process's life, no attribute, and the normals are given back bit for bit).
+
+    Every face has a key edge, from its corner of smallest vertex index to the next corner
+    (one face per edge of an oriented mesh). In each of three classes of faces
+    (``fi`` mod 3), the selected faces' key edges join vertices into components; a vertex's
+    code is its component, and a face is selected where its key edge joins equal codes. The
+    three classes' codes travel in the three normal components of a temporary point cloud at
+    the same coordinates and reach the mesh by ``transfer_attributes_per_vertex`` (exact:
+    each vertex takes the nearest point's, at distance 0). The few unselected faces whose
+    key edge closes a loop in a component are removed by a second transfer, in the same way,
+    and the selected faces that this removes again are added back; then the original normals
+    are transferred back. Everything is computed in numpy first: returns False, leaving the
+    mesh as it was, where the result would not be exactly ``mask`` (or where coincident
+    vertices have different normals, which a transfer cannot give back).
+    """
+    mesh = ms.current_mesh()
+    coordinates, normals = mesh.vertex_matrix(), mesh.vertex_normal_matrix()
+    group = _position_groups(coordinates)
+    if not np.array_equal(normals.view(np.uint64), normals[group].view(np.uint64)):
+        return False
+    faces = group[face_matrix(ms, native=True)]
+    corner = np.argmin(faces, axis=1)   # the first smallest, as the condition below
+    rows = np.arange(len(faces))
+    tail, head = faces[rows, corner], faces[rows, (corner + 1) % 3]
+    classes = rows % 3
+    first = np.zeros((len(coordinates), 3))
+    selected = np.zeros(len(faces), dtype=bool)
+    for k in range(3):
+        first[:, k] = _components(tail, head, mask & (classes == k), len(coordinates))
+        selected |= (classes == k) & (first[tail, k] == first[head, k])
+    stages = [(first, _CLASS_CONDITION)]
+    if not np.array_equal(selected, mask):
+        second = np.zeros((len(coordinates), 3))
+        second[:, 1] = _components(tail, head, selected & ~mask, len(coordinates))
+        kept = selected & (second[tail, 1] != second[head, 1])
+        second[:, 2] = _components(tail, head, mask & ~kept, len(coordinates))
+        if not np.array_equal(kept | (second[tail, 2] == second[head, 2]), mask):
+            return False
+        stages.append((second, _FIX_CONDITION))
+    try:
+        for codes, condition in stages:
+            _transfer_normals(ms, coordinates, codes)
+            ms.compute_selection_by_condition_per_face(condselect=condition)
+    finally:
+        _transfer_normals(ms, coordinates, normals)
+    if not np.array_equal(normals.view(np.uint64), ms.current_mesh().vertex_normal_matrix().view(np.uint64)):
+        raise RuntimeError("nm_filters: the vertex normals could not be given back")  # never seen
+    return _selection_is(ms, "f", mask)
+
+
+def _position_groups(coordinates: np.ndarray) -> np.ndarray:
+    """For each vertex, the smallest index of a vertex at exactly the same coordinates."""
+    order = np.lexsort(coordinates.T[::-1])
+    ordered = coordinates[order]
+    new = np.ones(len(order), dtype=bool)
+    new[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
+    starts = np.flatnonzero(new)
+    first = np.minimum.reduceat(order, starts)
+    group = np.empty(len(order), dtype=np.int64)
+    group[order] = np.repeat(first, np.diff(np.append(starts, len(order))))
+    return group
+
+
+def _components(tail: np.ndarray, head: np.ndarray, edges: np.ndarray, count: int) -> np.ndarray:
+    """Connected-component labels of ``count`` vertices joined by the edges ``edges`` selects."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    graph = coo_matrix((np.ones(int(edges.sum())), (tail[edges], head[edges])), shape=(count, count))
+    return connected_components(graph, directed=False)[1].astype(np.float64)
+
+
+def _key_edge_equal(channel: str) -> str:
+    """Whether the codes in the normal component ``channel`` (nx, ny or nz) are equal at the
+    two ends of a face's key edge (see :func:`_select_faces_by_codes`)."""
+    return (f"(vi0<=vi1&&vi0<=vi2?{channel}0=={channel}1:"
+            f"(vi1<=vi2?{channel}1=={channel}2:{channel}2=={channel}0))")
+
+
+_CLASS = "(fi-3*rint(fi/3-1/3))"   # fi mod 3, exact
+_CLASS_CONDITION = (f"({_CLASS}<0.5?{_key_edge_equal('nx')}:"
+                    f"({_CLASS}<1.5?{_key_edge_equal('ny')}:{_key_edge_equal('nz')}))")
+_FIX_CONDITION = f"({_key_edge_equal('nz')}?1:(fsel>0?({_key_edge_equal('ny')}?0:1):0))"
+
+
+def _transfer_normals(ms, coordinates: np.ndarray, normals: np.ndarray) -> None:
+    """Give the current mesh's vertices these ``normals`` (one row per vertex; coincident
+    vertices must have equal rows) by a transfer from a temporary point cloud."""
+    current = ms.current_mesh_id()
+    _load_point_cloud(ms, coordinates, normals=normals)
+    cloud = ms.current_mesh_id()
+    try:
+        ms.transfer_attributes_per_vertex(sourcemesh=cloud, targetmesh=current, vertexsampling=True,
+                                          geomtransfer=False, normaltransfer=True, colortransfer=False,
+                                          qualitytransfer=False, selectiontransfer=False,
+                                          qualitydistance=False, savebarycentric=False, onselected=False)
+    finally:
+        ms.set_current_mesh(cloud)
+        ms.delete_current_mesh()
+        ms.set_current_mesh(current)
 
 
 def vertex_selection(ms) -> np.ndarray:

@@ -182,20 +182,52 @@ def test_selection_round_trip(fraction):
 
 
 @pytest.mark.parametrize("element", ["vertex", "face"])
-def test_selections_of_few_runs_add_no_attribute_and_many_runs_still_work(element):
+def test_selections_of_any_runs_add_no_attribute_and_keep_the_rest_of_the_mesh(element):
     ms = sphere(4)
-    count = ms.current_mesh().vertex_number() if element == "vertex" else ms.current_mesh().face_number()
+    ms.compute_scalar_by_function_per_vertex(q="x + 2 * y")   # a quality, normals of its own
+    ms.compute_selection_by_condition_per_vertex(condselect="z > 0.3")
+    ms.compute_selection_by_condition_per_face(condselect="y0 > 0.2")
+    mesh = ms.current_mesh()
+    kept = {"normals": mesh.vertex_normal_matrix(), "face normals": mesh.face_normal_matrix(),
+            "quality": mesh.vertex_scalar_array(), "coordinates": mesh.vertex_matrix(),
+            "vertex selection": mesh.vertex_selection_array(), "face selection": mesh.face_selection_array()}
+    kept.pop(f"{element} selection")
+    count = mesh.vertex_number() if element == "vertex" else mesh.face_number()
     write, read = ((meshset.set_vertex_selection, meshset.vertex_selection) if element == "vertex"
                    else (meshset.set_face_selection, meshset.face_selection))
     attribute = (lambda name: meshset.vertex_attribute(ms, name)) if element == "vertex" else \
         (lambda name: meshset.face_attribute(ms, name))
     few = np.zeros(count, dtype=bool)
     few[100:200] = few[1000:1010] = few[-1] = True
-    write(ms, few)
-    assert np.array_equal(read(ms), few) and attribute(f"nm_sel_{element[0]}0") is None
-    many = np.random.default_rng(0).random(count) < 0.5    # over a thousand runs
-    write(ms, many)
-    assert np.array_equal(read(ms), many) and attribute(f"nm_sel_{element[0]}0") is not None
+    rng = np.random.default_rng(0)
+    for mask in (few, rng.random(count) < 0.5, rng.random(count) < 0.02, rng.random(count) < 0.97):
+        write(ms, mask)     # the random ones: over a thousand runs
+        assert np.array_equal(read(ms), mask)
+    assert attribute(f"nm_sel_{element[0]}0") is None
+    assert ms.mesh_number() == 1 and ms.current_mesh_id() == 0
+    for what, before in kept.items():
+        after = {"normals": mesh.vertex_normal_matrix(), "face normals": mesh.face_normal_matrix(),
+                 "quality": mesh.vertex_scalar_array(), "coordinates": mesh.vertex_matrix(),
+                 "vertex selection": mesh.vertex_selection_array(),
+                 "face selection": mesh.face_selection_array()}[what]
+        assert np.ascontiguousarray(after).tobytes() == np.ascontiguousarray(before).tobytes(), what
+
+
+@pytest.mark.parametrize("element", ["vertex", "face"])
+def test_selections_on_coincident_vertices_are_exact(element):
+    """Two copies of a sphere at the same place (every vertex has a twin, the copy's faces
+    are reversed): the selection written through transfers by position is still exact, with
+    an attribute only where nothing else can do (twins of different normals, for faces)."""
+    base = sphere(3)
+    vertices, faces = base.current_mesh().vertex_matrix(), base.current_mesh().face_matrix()
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(np.vstack([vertices, vertices]), np.vstack([faces, faces[:, ::-1] + len(vertices)])))
+    count = ms.current_mesh().vertex_number() if element == "vertex" else ms.current_mesh().face_number()
+    rng = np.random.default_rng(1)
+    for fraction in (0.02, 0.5):
+        mask = rng.random(count) < fraction
+        (meshset.set_vertex_selection if element == "vertex" else meshset.set_face_selection)(ms, mask)
+        assert np.array_equal((meshset.vertex_selection if element == "vertex" else meshset.face_selection)(ms), mask)
 
 
 def test_unit_normals_are_the_simple_average_of_unit_face_normals():

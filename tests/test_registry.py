@@ -313,3 +313,38 @@ def test_pymeshlab_filters_run_through_apply_filter():
     assert ms.current_mesh().face_number() == 4 * 1280
     with pytest.raises(ParameterError, match="no_such_parameter"):
         nm_filters.apply_filter(ms, "meshing_surface_subdivision_midpoint", no_such_parameter=1)
+
+
+#: the categories whose filters must be flat in memory in one process (issue 19)
+FLAT_CATEGORIES = ("node", "topology", "patch", "sensor", "denoise")
+#: the nm filter whose output *is* custom attributes (``nm_nvt_class``, ``nm_nvt_l1..3``)
+ATTRIBUTE_OUTPUT = {"compute_scalar_nvt_class_per_face"}
+
+
+def flat_cases():
+    for name in [n for c in FLAT_CATEGORIES for n in nm_filters.list_filters(c) if n not in ATTRIBUTE_OUTPUT]:
+        has_probability = any(p.name == "probability" for p in get_spec(name).params)
+        yield from ((name, p) for p in ((0.05, 0.5) if has_probability else (None,)))
+
+
+@pytest.mark.parametrize("name,probability", list(flat_cases()))
+def test_no_custom_attribute_is_made_on_the_users_mesh(name, probability, monkeypatch):
+    """pymeshlab never frees a custom attribute: a filter that made one would grow a process
+    that loops over fresh meshes. Every call that makes one is watched while the filter runs
+    on the bunny with masks of thousands of runs (random probabilities, several seeds)."""
+    made = []
+    for method in ("add_vertex_custom_scalar_attribute", "add_face_custom_scalar_attribute",
+                   "add_vertex_custom_point_attribute", "add_face_custom_point_attribute"):
+        original = getattr(pymeshlab.Mesh, method)
+        monkeypatch.setattr(pymeshlab.Mesh, method, lambda self, *a, _o=original, _m=method, **k:
+                            (made.append(_m), _o(self, *a, **k))[1])
+    for method in [m for m in dir(pymeshlab.MeshSet) if m.startswith("compute_new_custom_")]:
+        original = getattr(pymeshlab.MeshSet, method)
+        monkeypatch.setattr(pymeshlab.MeshSet, method, lambda self, *a, _o=original, _m=method, **k:
+                            (made.append(_m), _o(self, *a, **k))[1])
+    params = {} if probability is None else {"probability": probability}
+    for seed in (1, 2):
+        ms = bunny()
+        nm_filters.apply_filter(ms, name, **params, **seeded(name, seed))
+        nm_filters.ground_truth(ms)
+    assert made == []
