@@ -23,6 +23,14 @@
                                       [--no-recycling]
     python benchmarks/bench_memory.py --sweep [--sweep-calls 100] [--sweep-warmup 10]
                                       [--removals 2000] [--only WORD ...]
+
+4. ``--selection``: the time of writing a random selection (``meshset.set_vertex_selection``
+   / ``set_face_selection``, which keep nothing) against the former way for masks of many
+   runs, a fresh custom attribute (``meshset._select_by_attribute``, 8 B per element kept for
+   the process's life), alternately, on ``create_sphere(subdiv=6)`` and ``(subdiv=8)``
+   (40 962 and 655 362 vertices).
+
+    python benchmarks/bench_memory.py --selection [--repeat 3]
 """
 
 from __future__ import annotations
@@ -38,6 +46,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pymeshlab
 
 import nm_filters
@@ -125,6 +134,32 @@ def sweep(calls: int, warmup: int, removals: int, only: list[str] | None) -> Non
         flag = "" if row["growth"] <= target else f" (over {target})"
         print(f"| `{name}` | {count} | {row['before']:.1f} MB | {row['growth']:+.1f} MB{flag} | "
               f"{row['seconds']:.3f} |", flush=True)
+
+
+def selection_cost(repeat: int) -> None:
+    from nm_filters import meshset
+    print("selection write: new path / fresh attribute (the former path for masks of many runs), "
+          f"alternately, best of {repeat}")
+    print("| mesh | element | mask | runs | new (s) | attribute (s) | ratio |\n|---|---|---|---|---|---|---|")
+    rng = np.random.default_rng(0)
+    for subdiv in (6, 8):
+        ms = pymeshlab.MeshSet()
+        ms.create_sphere(subdiv=subdiv)
+        mesh = ms.current_mesh()
+        for element, count, write in (("vertex", mesh.vertex_number(), meshset.set_vertex_selection),
+                                      ("face", mesh.face_number(), meshset.set_face_selection)):
+            for fraction in (0.1, 0.5):
+                mask = rng.random(count) < fraction
+                new, old = [], []
+                for _ in range(repeat):
+                    for times, call in ((new, lambda: write(ms, mask)),
+                                        (old, lambda: meshset._select_by_attribute(ms, mask, element[0]))):
+                        start = time.perf_counter()
+                        call()
+                        times.append(time.perf_counter() - start)
+                runs = len(meshset._run_bounds(mask)) // 2
+                print(f"| {mesh.vertex_number()} vertices | {element} | random {fraction} | {runs} | "
+                      f"{min(new):.3f} | {min(old):.3f} | {min(new) / min(old):.1f} |", flush=True)
 
 
 def _workers() -> dict[int, int]:
@@ -216,7 +251,12 @@ def main() -> None:
     parser.add_argument("--removals", type=int, default=2000)
     parser.add_argument("--only", nargs="*", help="sweep only filters whose name contains one of these")
     parser.add_argument("--sweep-one", help=argparse.SUPPRESS)   # the child's entry point
+    parser.add_argument("--selection", action="store_true", help="the cost of a selection write")
+    parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
+    if args.selection:
+        selection_cost(args.repeat)
+        return
     if args.sweep_one:
         print(json.dumps(sweep_one(args.sweep_one, args.sweep_calls, args.sweep_warmup)))
         return

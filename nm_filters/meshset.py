@@ -331,7 +331,25 @@ def _process_exists(pid: int) -> bool:
 
 
 def _write_point_cloud_coordinates(ms, coordinates: np.ndarray) -> None:
-    # the morph filter refuses meshes without faces: go through three fresh attributes
+    """The morph filter refuses meshes without faces. The new coordinates travel in the
+    vertex normals instead (a transfer from a temporary point cloud at the old coordinates,
+    bit for bit; ``compute_coord_by_function(x="nx", ...)`` copies them), and the normals
+    are transferred back from one at the new coordinates: nothing is kept for the process's
+    life. Where coincident points would make a transfer ambiguous (at the old or the new
+    coordinates), three fresh attributes carry them (24 B per point, never freed)."""
+    mesh = ms.current_mesh()
+    old, normals = mesh.vertex_matrix(), mesh.vertex_normal_matrix()
+    group = _position_groups(old)
+    again = _position_groups(coordinates)
+    if (np.array_equal(coordinates[group], coordinates)
+            and np.array_equal(normals[again].view(np.uint64), normals.view(np.uint64))):
+        _transfer_normals(ms, old, coordinates)
+        ms.compute_coord_by_function(x="nx", y="ny", z="nz")
+        _transfer_normals(ms, coordinates, normals)
+        moved = ms.current_mesh()
+        if (np.array_equal(moved.vertex_matrix(), coordinates)
+                and np.array_equal(moved.vertex_normal_matrix().view(np.uint64), normals.view(np.uint64))):
+            return
     names = [_fresh_attribute_name(ms, f"nm_coord_{axis}", "v") for axis in "xyz"]
     for name, column in zip(names, coordinates.T):
         add_vertex_attribute(ms, name, column)
@@ -546,7 +564,7 @@ def _select_vertices_by_transfer(ms, mask: np.ndarray) -> bool:
     if not wrong.any():
         return True
     flips = _index_trees(wrong, "vi")   # coincident vertices that differ: flip them
-    if len(flips) > _MAX_PASSES:
+    if len(flips) > _MAX_PASSES or len(_run_bounds(wrong)) * _BYTES_PER_BOUND > 2 * len(mask):
         return False
     try:
         for condition in flips:
@@ -609,15 +627,25 @@ def _select_faces_by_codes(ms, mask: np.ndarray) -> bool:
 
 
 def _position_groups(coordinates: np.ndarray) -> np.ndarray:
-    """For each vertex, the smallest index of a vertex at exactly the same coordinates."""
+    """For each vertex, the smallest index of a vertex at exactly the same coordinates.
+
+    Examples
+    --------
+    >>> _position_groups(np.array([[0, 0, 1], [1, 0, 0], [0, 0, 1.0]])).tolist()
+    [0, 1, 0]
+    """
+    count = len(coordinates)
+    x = np.ascontiguousarray(coordinates[:, 0])
+    by_x = np.argsort(x, kind="stable")
+    if not np.any(x[by_x[1:]] == x[by_x[:-1]]):   # the usual case: no two share even x
+        return np.arange(count)
     order = np.lexsort(coordinates.T[::-1])
     ordered = coordinates[order]
-    new = np.ones(len(order), dtype=bool)
+    new = np.ones(count, dtype=bool)
     new[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
     starts = np.flatnonzero(new)
-    first = np.minimum.reduceat(order, starts)
-    group = np.empty(len(order), dtype=np.int64)
-    group[order] = np.repeat(first, np.diff(np.append(starts, len(order))))
+    group = np.empty(count, dtype=np.int64)
+    group[order] = np.repeat(np.minimum.reduceat(order, starts), np.diff(np.append(starts, count)))
     return group
 
 

@@ -349,3 +349,21 @@ def test_install_refuses_to_shadow_a_pymeshlab_filter(monkeypatch):
     monkeypatch.setitem(registry._FILTERS, shadow.name, shadow)
     with pytest.raises(NMFilterError, match="already has a filter"):
         nm_filters.install()
+
+
+def test_point_cloud_coordinate_write_is_exact_keeps_normals_and_adds_no_attribute():
+    base = sphere(4)
+    vertices, normals = base.current_mesh().vertex_matrix(), base.current_mesh().vertex_normal_matrix() * 1.5
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(vertices, v_normals_matrix=normals))
+    new = np.random.default_rng(0).normal(size=vertices.shape)
+    meshset.write_vertex_coordinates(ms, new)
+    mesh = ms.current_mesh()
+    assert mesh.vertex_matrix().tobytes() == np.asfortranarray(new).tobytes()
+    assert np.array_equal(mesh.vertex_normal_matrix(), normals)
+    assert meshset.vertex_attribute(ms, "nm_coord_x0") is None and ms.mesh_number() == 1
+    twins = pymeshlab.MeshSet()      # coincident points that move apart: the attributes still do it
+    twins.add_mesh(pymeshlab.Mesh(np.vstack([vertices, vertices])))
+    apart = np.vstack([new, new + 1])
+    meshset.write_vertex_coordinates(twins, apart)
+    assert np.array_equal(twins.current_mesh().vertex_matrix(), apart)
