@@ -545,21 +545,9 @@ def _select_vertices_by_transfer(ms, mask: np.ndarray) -> bool:
     result is exact unless coincident vertices differ in ``mask``; those are then corrected
     by conditions on the index. Nothing else of the mesh changes (its quality neither).
     Returns whether the selection is ``mask``."""
-    current = ms.current_mesh_id()
     select = ms.compute_selection_by_condition_per_vertex
     select(condselect="0 > 1")   # the transfer only adds to the selection
-    _load_point_cloud(ms, ms.current_mesh().vertex_matrix(), quality=mask)
-    cloud = ms.current_mesh_id()
-    try:
-        select(condselect="q > 0.5")
-        ms.transfer_attributes_per_vertex(sourcemesh=cloud, targetmesh=current, vertexsampling=True,
-                                          geomtransfer=False, normaltransfer=False, colortransfer=False,
-                                          qualitytransfer=False, selectiontransfer=True,
-                                          qualitydistance=False, savebarycentric=False, onselected=False)
-    finally:
-        ms.set_current_mesh(cloud)
-        ms.delete_current_mesh()
-        ms.set_current_mesh(current)
+    _transfer_from_cloud(ms, ms.current_mesh().vertex_matrix(), "selection", quality=mask)
     wrong = vertex_selection(ms) != mask
     if not wrong.any():
         return True
@@ -673,14 +661,26 @@ _FIX_CONDITION = f"({_key_edge_equal('nz')}?1:(fsel>0?({_key_edge_equal('ny')}?0
 def _transfer_normals(ms, coordinates: np.ndarray, normals: np.ndarray) -> None:
     """Give the current mesh's vertices these ``normals`` (one row per vertex; coincident
     vertices must have equal rows) by a transfer from a temporary point cloud."""
+    _transfer_from_cloud(ms, coordinates, "normal", normals=normals)
+
+
+def _transfer_from_cloud(ms, coordinates: np.ndarray, what: str, **columns) -> None:
+    """Copy the ``what`` ("selection" or "normal") of a temporary point cloud at
+    ``coordinates`` (made with :func:`_load_point_cloud` and these ``columns``; a selection
+    is that of its quality > 0.5) to the nearest vertex of the current mesh: exact where no
+    two vertices of the mesh coincide, since every vertex has a point at distance 0. The
+    point cloud is removed again; the current mesh stays current."""
     current = ms.current_mesh_id()
-    _load_point_cloud(ms, coordinates, normals=normals)
+    _load_point_cloud(ms, coordinates, **columns)
     cloud = ms.current_mesh_id()
     try:
+        if what == "selection":
+            ms.compute_selection_by_condition_per_vertex(condselect="q > 0.5")
         ms.transfer_attributes_per_vertex(sourcemesh=cloud, targetmesh=current, vertexsampling=True,
-                                          geomtransfer=False, normaltransfer=True, colortransfer=False,
-                                          qualitytransfer=False, selectiontransfer=False,
-                                          qualitydistance=False, savebarycentric=False, onselected=False)
+                                          geomtransfer=False, normaltransfer=what == "normal",
+                                          colortransfer=False, qualitytransfer=False,
+                                          selectiontransfer=what == "selection", qualitydistance=False,
+                                          savebarycentric=False, onselected=False)
     finally:
         ms.set_current_mesh(cloud)
         ms.delete_current_mesh()
