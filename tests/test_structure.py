@@ -140,3 +140,60 @@ def test_the_developer_guides_example_filter_runs_as_written():
         "else:\n    raise AssertionError('crossed bounds accepted')\n"
         "assert 'high : float, default 0.3' in nm_filters.apply_coord_noise_band.__doc__\n")
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+
+
+ROOT = PACKAGE.parent
+#: the scripts beside the package: they use the library as any user would
+SCRIPTS = {f"{folder}/{p.name}": p for folder in ("meshlab_scripts", "benchmarks", "docs")
+           for p in sorted((ROOT / folder).glob("*.py"))}
+
+
+def _imports_of_script(path: Path) -> set[str]:
+    return {m for m in imported_modules("__script__", path) if m.startswith("nm_filters")}
+
+
+def test_only_the_command_line_imports_the_command_modules():
+    """The library (and the scripts beside it) never imports ``nm_filters.commands``: a command
+    module reads its arguments and calls the library, not the other way round."""
+    def commands(imports):
+        return sorted(m for m in imports if m == "nm_filters.commands" or m.startswith("nm_filters.commands."))
+
+    offenders = {name: commands(IMPORTS[name]) for name in MODULES
+                 if name != "nm_filters.cli" and not name.startswith("nm_filters.commands")}
+    offenders.update({name: commands(_imports_of_script(path)) for name, path in SCRIPTS.items()})
+    assert {name: found for name, found in offenders.items() if found} == {}
+    assert SCRIPTS and "nm_filters.commands" in IMPORTS["nm_filters.cli"]
+
+
+#: TEMPORARY: filter modules that still read the MeshSet themselves (``ms.current_mesh()``);
+#: the branch converting them (h-arrays, issue 20 item 2) empties this list. A module leaves
+#: it as soon as it is clean (the test below says so), and no module joins it.
+STILL_TOUCHING_THE_MESHSET = {"nm_filters.filters.node", "nm_filters.filters.patch",
+                              "nm_filters.filters.topology"}
+
+
+def meshset_uses(path: Path) -> list[str]:
+    """pymeshlab imports and MeshSet method calls of a module: every call of a method of
+    ``ms`` (the name every filter gives its MeshSet) and every ``.current_mesh()``."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
+            found += [f"line {node.lineno}: import {n}" for n in names if n.split(".")[0] == "pymeshlab"]
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+            receiver = node.func.value
+            if (isinstance(receiver, ast.Name) and receiver.id == "ms") or node.func.attr == "current_mesh":
+                found.append(f"line {node.lineno}: .{node.func.attr}()")
+    return found
+
+
+def test_filter_modules_leave_the_meshset_to_the_glue_module():
+    """Only meshset.py reads or writes a MeshSet: no module in filters/ imports pymeshlab or
+    calls a MeshSet method (helpers included)."""
+    assert meshset_uses(PACKAGE / "meshset.py")            # the detector finds what is there
+    modules = {name: path for name, path in MODULES.items() if name.startswith("nm_filters.filters.")}
+    uses = {name: meshset_uses(path) for name, path in modules.items()}
+    assert {name: found for name, found in uses.items()
+            if found and name not in STILL_TOUCHING_THE_MESHSET} == {}
+    clean = sorted(name for name in STILL_TOUCHING_THE_MESHSET if not uses[name])
+    assert clean == [], f"{clean} no longer touch the MeshSet: take them off STILL_TOUCHING_THE_MESHSET"
