@@ -11,8 +11,9 @@ them with the traps to avoid, docs/performance.md their timings):
   The morph computes a + (b − a): deterministic, exact where the old and new coordinate
   are within a factor of two (most coordinates under noise), else within one unit in the
   last place of the larger of the two;
-* a point cloud (the morph filter needs faces) goes through three fresh attributes and
-  ``compute_coord_by_function``;
+* a point cloud (the morph filter needs faces) gets its new coordinates through its vertex
+  normals (a transfer from a temporary point cloud, then ``compute_coord_by_function``), and
+  its normals back the same way; three fresh attributes only where points coincide;
 * selections: a vertex mask of more than a few runs is transferred
   (``transfer_attributes_per_vertex``) from a temporary point cloud at the same coordinates
   whose quality carries it, which keeps nothing for the process's life; other masks are
