@@ -19,6 +19,7 @@ import nm_filters
 import nm_filters.arrays as na
 from nm_filters import meshset
 from nm_filters.kernels.geometry import mean_edge_length
+from nm_filters.pymeshlab_params import plain
 
 from helpers import SAMPLE_MESHES, load, sphere
 
@@ -115,7 +116,7 @@ def assert_same(name, variant, vertices, faces, seed=7):
 
 
 def _assert_close_info(info, recorded, tolerance):
-    info = nm_filters.records._plain(info)
+    info = plain(info)
     assert info.keys() == recorded.keys()
     for key, value in recorded.items():
         if isinstance(value, float):
