@@ -281,6 +281,9 @@ class Pipeline:
         if not isinstance(data, Mapping):
             raise ParameterError("pipeline", "a pipeline file must hold a table", "schema")
         schema = data.get("schema")
+        if "schema" not in data:
+            raise ParameterError("pipeline", f"no 'schema': add \"schema\": {SCHEMA} (the version of "
+                                 f"the format; in TOML schema = {SCHEMA})", "schema")
         if schema != SCHEMA:
             raise ParameterError("pipeline", f"schema {schema!r} is not supported (this version "
                                  f"reads schema {SCHEMA})", "schema")
@@ -353,7 +356,8 @@ class Pipeline:
         missing = self.missing_filters()
         if missing:
             raise UnknownFilterError(missing[0], "unknown filter in the pipeline (neither an nm "
-                                     "filter nor a pymeshlab filter)")
+                                     "filter nor a pymeshlab filter)" + registry._did_you_mean(
+                                         missing[0], registry.list_filters() + registry.pymeshlab_filter_names()))
         probe = pymeshlab.MeshSet()
         probe.create_sphere(subdiv=1)
         for steps in self.variants.values():

@@ -12,7 +12,7 @@ import importlib.util
 import json
 from pathlib import Path
 
-from .errors import NMFilterError
+from .errors import NMFilterError, suggest
 from .mlx import load_mlx
 from .pipeline import Pipeline
 
@@ -38,8 +38,10 @@ def script_path(name_or_path) -> Path:
     if candidate.is_file():
         return candidate
     available = sorted(p.stem for p in SCRIPTS_DIR.glob("*.py")) if SCRIPTS_DIR.is_dir() else []
+    close = suggest(candidate.stem, available)
     raise FileNotFoundError(f"no pipeline file or meshlab script {name_or_path!r}"
-                            + (f"; scripts: {', '.join(available)}" if available else ""))
+                            + ("; did you mean " + " or ".join(map(repr, close)) + "?" if close else "")
+                            + (f" (scripts: {', '.join(available)})" if available else ""))
 
 
 def load_pipeline(source) -> Pipeline:

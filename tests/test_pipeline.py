@@ -313,3 +313,18 @@ def test_a_script_runs_on_its_own(tmp_path):
     assert "9 done, 0 skipped, 0 failed" in done.stdout
     assert len(list(out.glob("ball_*.ply"))) == 9
     assert Path(out / "manifest.jsonl").read_text().count("\n") == 9
+
+
+def test_misspellings_in_pipeline_files_and_script_names_get_did_you_mean(tmp_path):
+    with pytest.raises(ParameterError, match=r"no 'schema': add \"schema\": 1") as error:
+        Pipeline.from_dict({"steps": [{"filter": "apply_coord_noise_gaussian"}]})
+    assert "None" not in str(error.value)
+    path = tmp_path / "typo.json"
+    path.write_text('{"schema": 1, "steps": [{"filter": "apply_coord_noise_gausian"}]}')
+    with pytest.raises(NMFilterError, match="did you mean 'apply_coord_noise_gaussian'"):
+        load_pipeline(path).validate()
+    smoothing = Pipeline.chain([Step("apply_coord_laplacian_smothing")])   # a pymeshlab name
+    with pytest.raises(NMFilterError, match="did you mean 'apply_coord_laplacian_smoothing'"):
+        smoothing.validate()
+    with pytest.raises(FileNotFoundError, match=r"did you mean 'paper_table1'\? \(scripts: "):
+        load_pipeline("paper_tabel1")
