@@ -462,7 +462,8 @@ def run_batch(pipeline, inputs, output_dir, *, jobs: int = 1, scheduler: str | N
 
 def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
               scheduler: str | None = None, desc: str = "run", show_progress: bool = True,
-              limits: Limits | None = None, overwrite: bool = False) -> tuple[dict, BatchSummary]:
+              limits: Limits | None = None, overwrite: bool = False,
+              unit: str = "mesh") -> tuple[dict, BatchSummary]:
     """Run ``worker`` over ``tasks`` with the batch engine's guarantees; write the manifest.
 
     The engine under :func:`run_batch`, for other kinds of task (the denoising benchmark's
@@ -493,6 +494,8 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
         Worker recycling, time limit and memory ceiling (default ``Limits()``).
     overwrite : bool
         Replace files at the outputs' names whatever made them.
+    unit : str
+        What the progress bar counts (a task of :func:`run_batch` is one output mesh).
 
     Returns
     -------
@@ -537,7 +540,7 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
                 todo.append({**task, "overwrite": True} if overwrite else task)
         with open(output_dir / MANIFEST, "a", encoding="utf-8") as handle:
             results = _executor_results(todo, jobs, scheduler, worker, limits) if todo else iter(())
-            for row in progress(results, total=len(todo), desc=desc,
+            for row in progress(results, total=len(todo), desc=desc, unit=unit,
                                 enabled=show_progress and bool(todo)):
                 _append_row(handle, row)
                 rows[row["output"]] = row

@@ -518,7 +518,8 @@ def run(inputs, output, *, families, severities=(1, 2, 3, 4, 5), denoisers=(), b
               scheduler=scheduler, show_progress=show_progress, limits=limits)
     tasks = plan_rows(found, noisy_dir, rows_dir, families=families, severities=severities, methods=methods)
     manifest_rows, batch_summary = run_tasks(tasks, rows_dir, worker=run_row, jobs=jobs, scheduler=scheduler,
-                                             desc="benchmark", show_progress=show_progress, limits=limits)
+                                             desc="benchmark", unit="row", show_progress=show_progress,
+                                             limits=limits)
     rows = _collect(tasks, manifest_rows, families)
     labels = [m["label"] for m in methods]
     rows.sort(key=lambda r: (r["mesh"], families.index(r["family"]), r["severity"], labels.index(r["method"])))

@@ -252,6 +252,14 @@ def test_the_report_has_its_tables_plots_and_every_picture(bench):
     assert np.abs(clean - noisy).max() > 0.2
 
 
+def test_the_progress_bar_counts_rows(tmp_path, capsys):
+    pytest.importorskip("tqdm")
+    ball = _inputs(tmp_path / "in")[0]
+    run([ball], tmp_path / "out", families=[GAUSS], severities=[1], show_progress=True)
+    bar = [line for line in re.split(r"[\r\n]", capsys.readouterr().err) if line.startswith("benchmark:")]
+    assert bar and all("row" in line and "mesh" not in line for line in bar), bar[-1:]
+
+
 def test_refusals_before_anything_runs(tmp_path):
     ball = _inputs(tmp_path / "in")[0]
     for kwargs, parameter in [({"families": ["apply_coord_laplacian_smoothing"]}, "families"),

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -78,9 +80,13 @@ def test_paper_table1_panels_are_ordered_by_parameter(demo):
     assert titles[9:12] == [f"weibull: shape 1, scale {s}" for s in ("0.1", "0.2", "0.3")]
 
 
-def test_demo_is_small(demo):
+def test_demo_is_small_and_the_docs_say_its_size(demo):
     size = sum(p.stat().st_size for p in demo.rglob("*") if p.is_file())
     assert size < 40e6, f"the demo wrote {size / 1e6:.0f} MB"
+    root = Path(__file__).resolve().parents[1]
+    for page in (root / "README.md", root / "docs" / "quickstart.md"):
+        said = [float(m) for m in re.findall(r"nm-demo`? \(about (\d+) MB", page.read_text())]
+        assert said and all(abs(s * 1e6 - size) < 0.1 * size for s in said), (page.name, said, size)
 
 
 def test_demo_rerun_skips_everything(demo):
