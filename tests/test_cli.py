@@ -33,6 +33,16 @@ def test_describe_shows_parameters_and_levels(capsys):
     assert json.loads(capsys.readouterr().out)["name"] == "apply_coord_noise_gamma"
 
 
+def test_describe_aligns_its_columns_for_long_names_and_values(capsys):
+    assert main(["describe", "generate_virtual_scan"]) == 0
+    lines = [line for line in capsys.readouterr().out.splitlines() if " allowed: " in line]
+    assert len(lines) > 20 and any("misregistration_angle " in line for line in lines)
+    assert len({line.index(" default ") for line in lines}) == 1
+    assert len({line.index(" allowed: ") for line in lines}) == 1
+    aspect = next(line for line in lines if line.split()[0] == "aspect")
+    assert "default 1.33333 " in aspect and "1.3333333333333333" not in aspect
+
+
 def test_describe_unknown_filter_is_a_clear_error(capsys):
     assert main(["describe", "apply_coord_noise_gausian"]) == 1
     assert "did you mean 'apply_coord_noise_gaussian'" in capsys.readouterr().err

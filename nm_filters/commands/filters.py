@@ -100,14 +100,27 @@ def _describe(args) -> int:
         print(json.dumps(info, indent=2))
         return 0
     print(f"{info['name']} ({info['category']}): {info['summary']}\n")
-    for p in info["parameters"]:
-        print(f"  {p['name']:16s} default {p['default']!r:14s} allowed: {p['allowed']}")
-        print(f"  {'':16s} {p['description']}")
+    defaults = [_shown(p["default"]) for p in info["parameters"]]
+    names = max((len(p["name"]) for p in info["parameters"]), default=0)
+    width = max(map(len, defaults), default=0)
+    for p, default in zip(info["parameters"], defaults):
+        print(f"  {p['name']:{names}s}  default {default:{width}s}  allowed: {p['allowed']}")
+        print(f"  {'':{names}s}  {p['description']}")
     if info["severity"]:
         print("\nseverity levels:")
         for level, params in sorted(info["severity"].items()):
-            print(f"  {level}: " + ", ".join(f"{k}={v!r}" for k, v in params.items()))
+            print(f"  {level}: " + ", ".join(f"{k}={_shown(v)}" for k, v in params.items()))
     return 0
+
+
+def _shown(value) -> str:
+    """A value as ``describe`` prints it: floats to 6 significant digits (``--json`` has them all)."""
+    if isinstance(value, float):
+        text = f"{value:.6g}"
+        return text + ".0" if text.lstrip("-").isdigit() else text
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(map(_shown, value)) + "]"
+    return repr(value)
 
 
 def _apply(args) -> int:
