@@ -17,6 +17,7 @@ Examples
 from ._version import __version__
 from .errors import MeshError, NMFilterError, NMFilterWarning, ParameterError, UnknownFilterError
 from .loading import MeshFileError, load
+from .outputs import save
 from .records import ground_truth, history
 from .records import write_attributes as write_ground_truth_attributes
 from .registry import apply_filter, filter_info, get_spec, install, is_nm_filter, list_filters
@@ -25,7 +26,7 @@ from .severity import corrupt
 
 _API = [
     "__version__", "apply_filter", "filter_info", "install", "list_filters", "ground_truth",
-    "history", "write_ground_truth_attributes", "corrupt", "sample_mesh", "load", "NMFilterError",
+    "history", "save", "write_ground_truth_attributes", "corrupt", "sample_mesh", "load", "NMFilterError",
     "NMFilterWarning", "ParameterError", "MeshError", "MeshFileError", "UnknownFilterError",
 ]
 

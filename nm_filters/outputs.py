@@ -31,7 +31,7 @@ from .background import in_background
 from .errors import NMFilterError
 from .records import ground_truth, history
 
-__all__ = ["versions", "file_sha256", "save_result", "further_outputs", "check_paths", "check_output_suffix", "write_npz",
+__all__ = ["versions", "file_sha256", "save", "save_result", "further_outputs", "check_paths", "check_output_suffix", "write_npz",
            "write_json", "sidecar_path", "ground_truth_path", "temporary_of"]
 
 SIDECAR_SCHEMA = 1
@@ -335,6 +335,28 @@ def save_result(ms, output, *, extra: dict | None = None, overwrite: bool = Fals
             path.unlink()
         folder.rmdir()
     return sidecar
+
+
+def save(ms, path, *, overwrite: bool = True, **options) -> dict:
+    """Save the current mesh like ``ms.save_current_mesh(path)``, with its sidecar
+    ``PATH.json`` (filters, parameters, seeds, versions) and ground truth ``PATH.npz``.
+
+    ``nm_filters.save``: :func:`save_result` with ``overwrite=True`` by default, as
+    ``save_current_mesh`` replaces an existing file, and the ground truth only for a mesh an
+    nm filter changed (else no ``.npz``); ``options`` are :func:`save_result`'s
+    (``save_options``, ``extra``, ``compress_ground_truth``, ``with_ground_truth``).
+
+    Examples
+    --------
+    >>> import pymeshlab, tempfile, os, nm_filters
+    >>> ms = pymeshlab.MeshSet(); ms.create_sphere(subdiv=2)
+    >>> _ = nm_filters.apply_coord_noise_gaussian(ms, seed=1)
+    >>> out = os.path.join(tempfile.mkdtemp(), "noisy.ply")
+    >>> nm_filters.save(ms, out)["ground_truth"]
+    'noisy.ply.npz'
+    """
+    options.setdefault("with_ground_truth", bool(history(ms)))
+    return save_result(ms, path, overwrite=overwrite, **options)
 
 
 def further_outputs(ms, output) -> list[tuple[int, Path]]:

@@ -215,3 +215,22 @@ def test_a_sidecar_that_cannot_be_written_leaves_no_output_at_all(tmp_path):
     with pytest.raises(nm_filters.NMFilterError, match="NaN or infinity"):
         outputs.save_result(ms, tmp_path / "out.obj", extra={"bad": float("nan")})
     assert list(tmp_path.iterdir()) == []
+
+
+def test_nm_filters_save_writes_mesh_sidecar_and_ground_truth_and_replaces_like_pymeshlab(tmp_path):
+    import pymeshlab
+    ms = pymeshlab.MeshSet()
+    ms.create_sphere(subdiv=2)
+    plain = tmp_path / "plain.ply"
+    nm_filters.save(ms, plain)                       # nothing applied: no ground truth to write
+    assert plain.is_file() and not (tmp_path / "plain.ply.npz").exists()
+    nm_filters.meshing_remove_random_vertices(ms, probability=0.1, seed=0)
+    out = tmp_path / "noisy.ply"
+    for _ in range(2):                               # an existing file is replaced, as save_current_mesh does
+        sidecar = nm_filters.save(ms, out)
+    assert json.loads((tmp_path / "noisy.ply.json").read_text())["steps"][0]["seed"] == 0
+    assert sidecar["ground_truth"] == "noisy.ply.npz"
+    with np.load(tmp_path / "noisy.ply.npz") as truth:
+        assert (~truth["removed_vertices"]).sum() == ms.current_mesh().vertex_number()
+    with pytest.raises(FileExistsError):
+        nm_filters.save(ms, out, overwrite=False)

@@ -26,8 +26,8 @@ NOT_RUN_HERE = {
 }
 # what each document's blocks leave in the folder: proof that they really ran
 LEFT_BEHIND = {
-    "README.md": ["noisy.ply"],
-    "docs/quickstart.md": ["bunny_noisy.ply", "in.obj", "out.ply", "out.ply.json", "out.ply.npz"],
+    "README.md": ["noisy.ply", "noisy.ply.json", "noisy.ply.npz"],
+    "docs/quickstart.md": ["bunny_noisy.ply", "bunny_noisy.ply.json", "bunny_noisy.ply.npz", "in.obj", "out.ply", "out.ply.json", "out.ply.npz"],
 }
 _BLOCK = re.compile(r"^```(\w+)\n(.*?)^```", re.S | re.M)
 
@@ -78,3 +78,22 @@ def test_document_runs_verbatim_in_an_empty_folder(document, tmp_path, monkeypat
     capsys.readouterr()
     assert ran and sorted(p.name for p in tmp_path.iterdir()) == LEFT_BEHIND[document]
 
+
+
+def test_the_quickstart_hole_is_one_hole(tmp_path, monkeypatch):
+    """``# one hole`` makes one hole: the mesh stays one face-connected piece with one
+    boundary loop (bunny is closed), and the ground truth saved beside it says so."""
+    import numpy as np
+    from nm_filters.metrics import hole_count
+    monkeypatch.chdir(tmp_path)
+    session: dict = {"__name__": "__doc_session__"}
+    first = next(code for lang, code in code_blocks((ROOT / "docs/quickstart.md").read_text(encoding="utf-8"))
+                 if lang == "python")
+    assert "# one hole" in first
+    exec(compile(first, "quickstart first python block", "exec"), session)
+    ms = session["ms"]
+    assert ms.get_topological_measures()["connected_components_number"] == 1
+    assert hole_count(ms) == 1
+    with np.load(tmp_path / "bunny_noisy.ply.npz") as truth:
+        assert truth["removed_faces"].sum() > 1000
+        assert truth["removed_faces"].size - truth["removed_faces"].sum() == ms.current_mesh().face_number()
