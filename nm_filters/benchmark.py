@@ -20,7 +20,9 @@ diagonal of the *noisy* mesh's minimal oriented bounding box:
 
 * ``angle_deg`` — Eq. 6, mean angle between corresponding face normals, degrees: the error of
   the mCE; undefined (empty) when a method or a family changes the faces;
-* ``hausdorff_eq5`` — Eq. 5, mean distance from the result's vertices to the clean surface / D;
+* ``hausdorff_eq5`` — Eq. 5, mean distance from the result's vertices to the clean surface / D
+  (vertices that no face uses are left out of every error, with a warning for a clean mesh
+  that has them);
 * ``chamfer`` — Eq. 7 on the vertices, both directions' mean squared nearest distances, / D²;
 * ``hausdorff_mesh``, ``chamfer_mesh`` — the same two in the mesh's own units (× D, × D²): the
   paper's Eq. 7 figures look like these (docs/denoising_and_metrics.md, "One normalisation");
@@ -53,7 +55,7 @@ from pathlib import Path
 from . import metrics
 from .batch import (check_executor, find_inputs, manifest_row, read_manifest, run_batch,
                     run_tasks)
-from .errors import NMFilterError, ParameterError
+from .errors import NMFilterError, ParameterError, warn
 from .mce import corruption_errors, mean_errors
 from .outputs import file_sha256
 from .pipeline import Pipeline, Step, pymeshlab_defaults
@@ -62,7 +64,7 @@ from .render import THUMBNAIL_SIZE
 from .severity import is_removal_filter
 
 __all__ = ["NONE", "ERROR_SCALE", "BenchmarkSummary", "parse_method", "plan_rows", "run_row", "run",
-           "read_results", "RESULT_COLUMNS"]
+           "read_results", "RESULT_COLUMNS", "FIELDS"]
 
 NONE = "none"
 #: angle error (degrees) at the top of the thumbnails' colour scale
@@ -70,16 +72,38 @@ ERROR_SCALE = 45.0
 RESULT_COLUMNS = ("mesh", "family", "severity", "method", "seed", "angle_deg", "hausdorff_eq5",
                   "chamfer", "hausdorff_mesh", "chamfer_mesh", "new_holes", "removed_area", "seconds",
                   "status", "error")
-_ROW_VERSION = 4  # bump when the figures of a row change meaning: reruns then redo every row
-_CONVENTIONS = [
-    "angle_deg: Eq. 6, mean angle between corresponding unit face normals of result and clean mesh, degrees",
-    "hausdorff_eq5: Eq. 5, mean distance from the result's vertices to the clean surface / D",
-    "chamfer: Eq. 7 on the vertices (mean squared nearest distance both ways) / D^2",
-    "hausdorff_mesh, chamfer_mesh: the same two in the mesh's own units (x D, x D^2)",
-    "D: diagonal of the minimal oriented bounding box of the noisy mesh (the clean mesh at severity 0)",
-    "seconds: wall time of the method alone (after one untimed run of each filter method per worker,"
-    " so that one-time start-up costs are not in a row); severity 0: the method on the clean mesh",
-]
+_ROW_VERSION = 5  # bump when the figures of a row change meaning: reruns then redo every row
+#: the data dictionary of the tables: column -> (Table Schema type, meaning); written into
+#: ``datapackage.json`` beside them (Frictionless Data), listed in docs/benchmark.md
+FIELDS = {
+    "mesh": ("string", "the clean input's name (its path relative to a folder given)"),
+    "family": ("string", "the corruption family: a noise filter of nm_filters.corrupt"),
+    "severity": ("integer", "level 1..5 of the family; 0: the method on the clean mesh (one row, "
+                 "repeated under each family in results.csv)"),
+    "method": ("string", "'none' (the noisy mesh itself), a filter with its ':param=value' "
+               "overrides, or an external command's label"),
+    "seed": ("integer", "the seed the noisy mesh was made with (empty at severity 0)"),
+    "angle_deg": ("number", "Eq. 6: mean angle between corresponding unit face normals of result and "
+                  "clean mesh, degrees; empty when the faces no longer correspond"),
+    "hausdorff_eq5": ("number", "Eq. 5: mean distance from the result's vertices (those used by a "
+                      "face) to the clean surface / D"),
+    "chamfer": ("number", "Eq. 7 on the vertices: mean squared nearest distance both ways / D^2"),
+    "hausdorff_mesh": ("number", "hausdorff_eq5 in the mesh's own units (x D)"),
+    "chamfer_mesh": ("number", "chamfer in the mesh's own units (x D^2)"),
+    "new_holes": ("number", "removal families: boundary loops beyond the clean mesh's"),
+    "removed_area": ("number", "removal families: the clean area the result lacks, as a fraction "
+                     "(hole filling brings it towards 0; a smoother's shrinkage counts too)"),
+    "seconds": ("number", "wall time of the method alone (after one untimed run of each filter method "
+                "per worker, so that one-time start-up costs are not in a row); 0 for 'none'"),
+    "status": ("string", "'done' or 'failed'"),
+    "error": ("string", "why a failed row failed"),
+    "CE_<family>": ("number", "corruption error of the family: 100 * sum_s E(method, f, s) / "
+                    "sum_s E(baseline, f, s); empty: undefined"),
+    "mCE": ("number", "mean of the CE over the node-noise families"),
+    "relative_mCE": ("number", "mean over the families of 100 * sum_s (E(method, f, s) - E(method, f, 0)) "
+                     "/ sum_s (E(baseline, f, s) - E(baseline, f, 0))"),
+}
+_D = "D: diagonal of the minimal oriented bounding box of the noisy mesh (the clean mesh at severity 0)"
 
 
 @dataclass
@@ -218,7 +242,10 @@ def plan_rows(found, noisy_dir: Path, rows_dir: Path, *, families, severities, m
                     {"version": _ROW_VERSION, "method": method, "settings": settings[method["label"]],
                      "clean": clean_sha, "scale": ERROR_SCALE, "size": THUMBNAIL_SIZE},
                     sort_keys=True, default=str).encode("utf-8")).hexdigest()
-                tasks.append({"output": stem + ".json", "files": [stem + ".json", stem + ".png"],
+                # a removal's noisy row also draws the clean mesh from its view (the holes' side)
+                clean_picture = [stem + "-clean.png"] if family and is_removal_filter(family) and \
+                    method["label"] == NONE else []
+                tasks.append({"output": stem + ".json", "files": [stem + ".json", stem + ".png"] + clean_picture,
                               "input_name": name, "input_sha256": digest, "input_error": error,
                               "variant": f"{family or 'clean'}/{s}/{method['label']}", "recipe": recipe,
                               "output_dir": str(rows_dir), "input": source,
@@ -280,17 +307,19 @@ def _warm_up(method: dict, defaults: dict) -> None:
 
 @functools.lru_cache(maxsize=64)
 def _box_diagonal(path: str, sha256: str) -> float:
-    """D of a benchmark input, computed once per worker process for all the methods that see it
-    (the minimal-box search costs about 0.15 s whatever the mesh size)."""
-    return metrics.obb_diagonal(path)
+    """D of a benchmark input (of the vertices its faces use), computed once per worker process
+    for all the methods that see it (the minimal-box search costs about 0.15 s whatever the
+    mesh size)."""
+    return metrics.obb_diagonal(metrics.referenced(path)[:2])
 
 
 @functools.lru_cache(maxsize=2)
 def _clean_mesh(path: str, sha256: str) -> tuple:
-    """``((V, F), hole count, area)`` of a clean benchmark mesh, read once per worker process for
-    the rows of that mesh (the rows run mesh by mesh, so the last two are kept)."""
-    clean = metrics.as_arrays(path)
-    return clean, metrics.hole_count(clean), metrics.surface_area(clean)
+    """``((V, F), hole count, area, unreferenced)`` of a clean benchmark mesh, read once per
+    worker process for the rows of that mesh (the rows run mesh by mesh, so the last two are
+    kept): the vertices that no face uses are left out (``unreferenced`` counts them)."""
+    *clean, unreferenced = metrics.referenced(path)
+    return tuple(clean), metrics.hole_count(clean), metrics.surface_area(clean), unreferenced
 
 
 def run_row(task: dict) -> dict:
@@ -307,7 +336,7 @@ def run_row(task: dict) -> dict:
     try:
         if task["input_error"]:
             raise OSError(task["input_error"])
-        clean, clean_holes, clean_area = _clean_mesh(task["clean"], task["clean_sha256"])
+        clean, clean_holes, clean_area, unreferenced = _clean_mesh(task["clean"], task["clean_sha256"])
         ms = pymeshlab.MeshSet()
         ms.load_new_mesh(task["input"])
         diagonal = _box_diagonal(task["input"], task["input_sha256"])
@@ -317,7 +346,7 @@ def run_row(task: dict) -> dict:
         start = time.perf_counter()
         _apply_method(ms, task["method"], task["input_sha256"], task["pymeshlab_defaults"])
         seconds = time.perf_counter() - start if task["method"]["label"] != NONE else 0.0
-        result = metrics.as_arrays(ms)
+        result = metrics.referenced(ms)[:2]   # a vertex no face uses is off every surface
         angles = _face_angles(result, clean)
         figures = metrics.paper_errors(result, clean, box=diagonal, face_angles=angles, mesh_units=True)
         if task["holes"]:
@@ -325,8 +354,10 @@ def run_row(task: dict) -> dict:
             figures["removed_area"] = metrics.removed_area(result, clean) / clean_area
         save_thumbnail(*result, paths[1], view=view, frame=clean[0],
                        face_colors=None if angles is None else value_colors(angles, ERROR_SCALE))
-        paths[0].write_text(json.dumps({**figures, "seconds": seconds}, sort_keys=True) + "\n",
-                            encoding="utf-8")
+        if len(paths) > 2:   # the clean mesh from this row's view, for the report's strip
+            save_thumbnail(*clean, paths[2], view=view, frame=clean[0])
+        paths[0].write_text(json.dumps({**figures, "seconds": seconds, "clean_unreferenced": unreferenced},
+                                       sort_keys=True) + "\n", encoding="utf-8")
     except Exception as error:  # a failing method or mesh is a failed row, never the end of the run
         for path in paths:
             path.unlink(missing_ok=True)
@@ -346,10 +377,9 @@ def _format(value) -> str:
     return str(value)
 
 
-def _write_csv(path: Path, comments, columns, rows) -> Path:
+def _write_csv(path: Path, columns, rows) -> Path:
+    """A plain CSV table: the header on the first line (its meanings: :data:`FIELDS`)."""
     buffer = io.StringIO()
-    for line in comments:
-        buffer.write(f"# {line}\n")
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(columns)
     for row in rows:
@@ -358,8 +388,30 @@ def _write_csv(path: Path, comments, columns, rows) -> Path:
     return path
 
 
+def _field(column: str, family_columns=()) -> dict:
+    kind, text = FIELDS["CE_<family>" if column in family_columns else column]
+    return {"name": column, "type": kind, "description": text}
+
+
+def _write_dictionary(output: Path, tables) -> Path:
+    """``datapackage.json``: the tables' data dictionary (Frictionless Data Table Schema: each
+    column's name, type and meaning; each table's description holds the run's facts)."""
+    resources = [{"name": path.stem, "path": path.name, "format": "csv", "encoding": "utf-8",
+                  "description": description,
+                  "schema": {"fields": [_field(c, [c for c in columns if c.startswith("CE_")])
+                                        for c in columns], "missingValues": [""]}}
+                 for path, columns, description in tables]
+    package = {"name": "nm-filters-benchmark", "profile": "tabular-data-package",
+               "description": "Tables of nm-filters benchmark (docs/benchmark.md). " + _D + ".",
+               "resources": resources}
+    path = output / "datapackage.json"
+    path.write_text(json.dumps(package, indent=2) + "\n", encoding="utf-8")
+    return path
+
+
 def read_results(path) -> list[dict]:
-    """The rows of a ``results.csv`` (or ``summary.csv``) as dicts of text, comments skipped.
+    """The rows of a ``results.csv`` (or ``summary.csv``) as dicts of text (the ``#`` comment
+    lines that files of earlier versions started with are skipped).
 
     Examples
     --------
@@ -381,6 +433,8 @@ def _collect(tasks, manifest_rows, families) -> list[dict]:
         row = {"mesh": task["mesh"], "severity": task["severity"], "method": task["method"]["label"],
                "seed": task["seed"], "status": entry.get("status", "failed"), "error": entry.get("error", ""),
                "thumbnail": f"rows/{task['files'][1]}"}
+        if len(task["files"]) > 2:
+            row["clean_thumbnail"] = f"rows/{task['files'][2]}"
         if row["status"] == "done":
             row.update(json.loads((Path(task["output_dir"]) / task["output"]).read_text(encoding="utf-8")))
         for family in [task["family"]] if task["family"] else families:
@@ -423,25 +477,23 @@ def _write_outputs(output: Path, rows, *, meshes, families, severities, labels, 
     summary_rows, removal_rows, curves = _tables(
         rows, families=families, severities=severities, labels=labels, baseline=baseline, meshes=covered)
     node = [f for f in families if not is_removal_filter(f)]
-    files = [
-        _write_csv(output / "results.csv", _CONVENTIONS + [f"seed {seed}; noisy meshes in noisy/, rows in rows/"],
-                   RESULT_COLUMNS, rows),
-        _write_csv(output / "summary.csv", [
-            f"error E: angle_deg (Eq. 6) averaged over {len(covered)} of {len(meshes)} meshes"
-            + (f" (not read or not noised: {', '.join(excluded)})" if excluded else "") + f"; baseline {baseline}",
-            "CE_f = 100 * sum_s E(method, f, s) / sum_s E(baseline, f, s), s in " + " ".join(map(str, severities)),
-            "relative CE_f = 100 * sum_s (E(method, f, s) - E(method, f, 0)) / sum_s (E(baseline, f, s) - "
-            "E(baseline, f, 0)); mCE, relative_mCE: means over the families; empty: undefined"],
-            ["method"] + [f"CE_{f}" for f in node] + (["mCE", "relative_mCE"] if node else []), summary_rows),
+    summary_columns = ["method"] + [f"CE_{f}" for f in node] + (["mCE", "relative_mCE"] if node else [])
+    removal_columns = ("family", "severity", "method", "new_holes", "removed_area", "hausdorff_eq5", "chamfer")
+    tables = [
+        (output / "results.csv", RESULT_COLUMNS,
+         f"One row per mesh, family, severity and method; noisy meshes made with seed {seed} in noisy/, "
+         "rows in rows/.", rows),
+        (output / "summary.csv", summary_columns,
+         f"Error E: angle_deg (Eq. 6) averaged over {len(covered)} of {len(meshes)} meshes"
+         + (f" (not read or not noised: {', '.join(excluded)})" if excluded else "")
+         + f"; baseline {baseline}; severities s in {' '.join(map(str, severities))}.", summary_rows),
     ]
     if removal_rows:
-        files.append(_write_csv(output / "removal.csv", [
-            "removal families (faces no longer correspond): no part in the mCE; means over the meshes",
-            "new_holes: boundary loops beyond the clean mesh's; removed_area: the clean area the result "
-            "lacks, as a fraction (hole filling brings it towards 0; a smoother's shrinkage counts too)",
-            _CONVENTIONS[1], _CONVENTIONS[2]],
-            ("family", "severity", "method", "new_holes", "removed_area", "hausdorff_eq5", "chamfer"),
-            removal_rows))
+        tables.append((output / "removal.csv", removal_columns,
+                       "Removal families (faces no longer correspond): no part in the mCE; means over "
+                       "the meshes.", removal_rows))
+    files = [_write_csv(path, columns, table_rows) for path, columns, _, table_rows in tables]
+    files.append(_write_dictionary(output, [(path, columns, text) for path, columns, text, _ in tables]))
     from .render import plot_severity_curves
     from .report import benchmark_page
     for family in families:
@@ -521,6 +573,9 @@ def run(inputs, output, *, families, severities=(1, 2, 3, 4, 5), denoisers=(), b
                                              desc="benchmark", unit="row", show_progress=show_progress,
                                              limits=limits)
     rows = _collect(tasks, manifest_rows, families)
+    for mesh, count in sorted({r["mesh"]: r["clean_unreferenced"] for r in rows if r.get("clean_unreferenced")}.items()):
+        warn("benchmark", f"{mesh} has {count} vertices that no face uses; the errors are measured "
+             "on the vertices the faces use (they would make Eq. 5 of the clean mesh > 0)", "input")
     labels = [m["label"] for m in methods]
     rows.sort(key=lambda r: (r["mesh"], families.index(r["family"]), r["severity"], labels.index(r["method"])))
     files = _write_outputs(output, rows, meshes=[name for _, name in found], families=families,

@@ -42,7 +42,7 @@ from .kernels.distances import (boundary_edges, boundary_loop_count, min_obb_dia
 from .kernels.geometry import face_areas
 from .kernels.denoise import face_geometry
 
-__all__ = ["as_arrays", "vertex_distances", "obb_diagonal", "hausdorff_eq5", "face_normal_angles", "normal_angle",
+__all__ = ["as_arrays", "referenced", "vertex_distances", "obb_diagonal", "hausdorff_eq5", "face_normal_angles", "normal_angle",
            "chamfer", "paper_errors", "hausdorff", "hole_count", "boundary_length", "surface_area",
            "removed_area", "topology_measures", "surface_fit"]
 
@@ -68,6 +68,29 @@ def as_arrays(mesh) -> tuple[np.ndarray, np.ndarray]:
     vertices, faces = mesh
     return (np.ascontiguousarray(vertices, dtype=np.float64),
             np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3))
+
+
+def referenced(mesh) -> tuple[np.ndarray, np.ndarray, int]:
+    """``(vertices, faces, dropped)``: the vertices that a face uses, the faces renumbered onto
+    them, and how many vertices were left out. A mesh without faces (a point cloud) is kept
+    whole.
+
+    A vertex that no face uses lies off the surface the errors measure against (pymeshlab's
+    ``bone.ply`` has 359 of 1 872), so Eq. 5 of a clean mesh against itself would not be 0.
+
+    Examples
+    --------
+    >>> V = np.array([[0., 0, 0], [9, 9, 9], [1, 0, 0], [0, 1, 0]]); F = np.array([[0, 2, 3]])
+    >>> vertices, faces, dropped = referenced((V, F))
+    >>> faces.tolist(), dropped
+    ([[0, 1, 2]], 1)
+    """
+    vertices, faces = as_arrays(mesh)
+    used = np.zeros(len(vertices), dtype=bool)
+    used[faces.ravel()] = True
+    if len(faces) == 0 or used.all():
+        return vertices, faces, 0
+    return vertices[used], (np.cumsum(used) - 1)[faces], int(len(used) - used.sum())
 
 
 def _with_faces(name: str, mesh) -> tuple[np.ndarray, np.ndarray]:

@@ -23,6 +23,7 @@ from __future__ import annotations
 import html
 import json
 import math
+import re
 from pathlib import Path
 
 from .render import THUMBNAIL_SIZE
@@ -58,12 +59,12 @@ tr.baseline td { background: #f3f4f8; font-style: italic; }
 .strip .label { width: 130px; font-size: .85rem; padding-top: 60px; color: #4a5160; }
 figure, .card { margin: 0; background: #fff; border: 1px solid #d6d9e0; border-radius: 4px; padding: 4px; }
 figure img, .card img { display: block; background: #fff; }
-figcaption { font-size: .75rem; max-width: 200px; line-height: 1.25; padding-top: 3px; word-break: break-word; }
+figcaption { font-size: .75rem; max-width: 200px; line-height: 1.25; padding-top: 3px; overflow-wrap: break-word; }
 figcaption b { font-weight: 600; }
 .failed { width: 200px; height: 160px; display: flex; align-items: center; justify-content: center;
           background: #fbe9e9; color: #8a1c1c; font-size: .8rem; text-align: center; }
 .grid { display: grid; grid-template-columns: repeat(auto-fill, minmax(214px, 1fr)); gap: 8px; }
-.card .meta { font-size: .75rem; line-height: 1.3; padding-top: 3px; word-break: break-word; }
+.card .meta { font-size: .75rem; line-height: 1.3; padding-top: 3px; overflow-wrap: break-word; }
 .card .meta .chain { color: #2a4d8f; } .card.hidden { display: none; }
 .inside { display: inline-block; width: 12px; height: 12px; background: rgb(92, 84, 102);
           vertical-align: -1px; border-radius: 2px; }
@@ -87,6 +88,12 @@ document.getElementById('filter').addEventListener('input', function (event) {
 
 def _e(text) -> str:
     return html.escape(str(text), quote=True)
+
+
+def _wrap(text) -> str:
+    """``text`` escaped, with line-break chances after ``_``, ``:`` and ``,``: a long filter
+    name wraps between its words (``apply_coord_laplacian_`` / ``smoothing``), not inside one."""
+    return re.sub(r"([_:,])", r"\1<wbr>", _e(text))
 
 
 def _number(value, digits: int = 3) -> str:
@@ -199,8 +206,11 @@ def benchmark_page(path, *, rows, summary, removal, families, severities, labels
         parts.append(f"<h3>{_e(family)}</h3>")
         for mesh in meshes:
             for s in severities:
+                clean, noisy = by_key.get((mesh, family, 0, labels[0])), by_key.get((mesh, family, s, labels[0]))
+                if clean and noisy and noisy["status"] == "done" and noisy.get("clean_thumbnail"):   # a removal: from the holes' side
+                    clean = {**clean, "thumbnail": noisy["clean_thumbnail"]}
                 strip = [f'<div class="strip"><div class="label">{_e(mesh)}<br>severity {s}</div>',
-                         _figure(by_key.get((mesh, family, 0, labels[0])), "clean")]
+                         _figure(clean, "clean")]
                 strip += [_figure(by_key.get((mesh, family, s, label)),
                                   "noisy (none)" if label == labels[0] else label) for label in labels]
                 parts.append("\n".join(strip) + "</div>")
@@ -209,10 +219,10 @@ def benchmark_page(path, *, rows, summary, removal, families, severities, labels
 
 def _figure(row, caption: str) -> str:
     if row is None:
-        return f'<figure><div class="failed">not run</div><figcaption>{_e(caption)}</figcaption></figure>'
+        return f'<figure><div class="failed">not run</div><figcaption>{_wrap(caption)}</figcaption></figure>'
     if row["status"] != "done":
         return (f'<figure><div class="failed" title="{_e(row["error"])}">failed:<br>{_e(row["error"][:120])}'
-                f'</div><figcaption><b>{_e(caption)}</b></figcaption></figure>')
+                f'</div><figcaption><b>{_wrap(caption)}</b></figcaption></figure>')
     if row.get("angle_deg") is not None:
         figures = f"angle {_number(row['angle_deg'])}°"
     else:  # a removal: faces no longer correspond
@@ -220,7 +230,7 @@ def _figure(row, caption: str) -> str:
                    if row.get("new_holes") is not None else "") + f"Eq. 5 {_number(row.get('hausdorff_eq5'))}"
     if row.get("seconds"):
         figures += f", {row['seconds']:.3f} s" if row["seconds"] >= 0.001 else ", < 1 ms"
-    return (f'<figure>{_img(row["thumbnail"], caption)}<figcaption><b>{_e(caption)}</b><br>{_e(figures)}'
+    return (f'<figure>{_img(row["thumbnail"], caption)}<figcaption><b>{_wrap(caption)}</b><br>{_e(figures)}'
             f'</figcaption></figure>')
 
 
@@ -247,6 +257,8 @@ def _card_data(job: dict) -> dict:
     if "removed_faces" in truth:
         out["removed_faces"] = int(truth["removed_faces"].sum())
         out["faces_before"] = int(truth["removed_faces"].size)
+    if "face_index" in truth:   # faces that are no original face (a remesher's, a hole filler's)
+        out["new_faces"] = int((truth["face_index"] < 0).sum())
     if len(faces):
         out["holes"] = metrics.hole_count((vertices, faces))
         if not Path(job["png"]).exists():
@@ -295,10 +307,12 @@ def _chain_text(sidecar: dict) -> tuple[str, str]:
 
 def _run_card(name: str, row: dict, run_dir: Path, figures: dict | None, picture: str | None):
     """``(name, HTML)`` of one output's card in the run page (``figures`` None: failed)."""
+    from . import registry
+    from .severity import is_removal_filter
     if figures is None:
         error = row.get("error", "output missing")
         return name, (f'<div class="card" data-text="{_e((name + " failed " + error).lower())}">'
-                      f'<div class="failed">failed</div><div class="meta"><b>{_e(name)}</b><br>'
+                      f'<div class="failed">failed</div><div class="meta"><b>{_wrap(name)}</b><br>'
                       f'{_e(error[:200])}</div></div>')
     sidecar = json.loads((run_dir / (name + ".json")).read_text(encoding="utf-8"))
     chain, seeds = _chain_text(sidecar)
@@ -306,16 +320,23 @@ def _run_card(name: str, row: dict, run_dir: Path, figures: dict | None, picture
     facts = []
     if "moved" in f:
         facts.append(f"moved vertices {f['moved']:,} of {f['vertices']:,}")
-    if f.get("faces_before"):
-        facts.append(f"removed faces {f['removed_faces']:,} of {f['faces_before']:,}")
-    if "removed_area" in f:
-        facts.append(f"removed area {100 * f['removed_area']:.2f} %")
+    # original faces gone while new ones came (a remesher) were replaced, not removed: removal
+    # figures only where no face is new or an nm filter removed elements on purpose
+    removing = not f.get("new_faces") or any(is_removal_filter(s["filter"]) and registry.is_nm_filter(s["filter"])
+                                             for s in sidecar.get("steps", []))
+    if f.get("faces_before") and not removing:
+        facts.append(f"remeshed: faces {f['faces_before']:,} → {f['faces']:,}")
+    elif f.get("faces_before"):
+        facts.append(f"removed faces {f['removed_faces']:,} of {f['faces_before']:,}"
+                     + (f", {f['new_faces']:,} new" if f.get("new_faces") else ""))
+        if "removed_area" in f:
+            facts.append(f"removed area {100 * f['removed_area']:.2f} %")
     if "holes" in f:
         facts.append(f"holes {f['holes']}" + (f" ({f['new_holes']:+d} vs clean)" if "new_holes" in f else ""))
     image = _img(picture, name) if f["faces"] else '<div class="failed">no faces (point cloud)</div>'
     text = " ".join([name, row.get("input", ""), chain]).lower()
-    return name, (f'<div class="card" data-text="{_e(text)}">{image}<div class="meta"><b>{_e(name)}</b>'
-                  f'<br><span class="chain">{_e(chain)}</span><br>seed {_e(seeds)}<br>'
+    return name, (f'<div class="card" data-text="{_e(text)}">{image}<div class="meta"><b>{_wrap(name)}</b>'
+                  f'<br><span class="chain">{_wrap(chain)}</span><br>seed {_e(seeds)}<br>'
                   + "<br>".join(_e(x) for x in facts) + "</div></div>")
 
 

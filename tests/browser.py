@@ -62,6 +62,7 @@ class PageVisit:
     times: dict = field(default_factory=dict)
     screenshot: bytes = b""
     wall_load_s: float = 0.0
+    value: object = None
 
 
 class _Browser:
@@ -148,7 +149,7 @@ def _evaluate(browser: _Browser, session: str, expression: str, timeout: float =
 
 
 def visit(page: Path, *, width: int = 1400, height: int = 1000, load_all_images: bool = True,
-          full_page: bool = False, binary: str | None = None) -> PageVisit:
+          full_page: bool = False, binary: str | None = None, evaluate: str | None = None) -> PageVisit:
     """Open ``page`` (a local HTML file) in headless Chromium and look at it.
 
     Returns the console errors, uncaught exceptions and failed loads (``errors``), the number
@@ -156,7 +157,8 @@ def visit(page: Path, *, width: int = 1400, height: int = 1000, load_all_images:
     (``dom_ready_ms``, ``load_ms``, ``first_paint_ms`` from the Performance API), the wall time
     from navigation to the load event, and a PNG screenshot of the first screen (of the whole
     page with ``full_page``), taken after every image loaded and was painted when
-    ``load_all_images``.
+    ``load_all_images``; ``value``: what the JavaScript expression ``evaluate`` returns (a
+    JSON text, decoded), evaluated after the images.
     """
     binary = binary or find_chromium()
     if binary is None:
@@ -179,6 +181,8 @@ def visit(page: Path, *, width: int = 1400, height: int = 1000, load_all_images:
             images = _evaluate(browser, session, _ALL_IMAGES)
             out.images, out.broken = images["total"], images["broken"]
             _evaluate(browser, session, _PAINTED)  # the decoded images on screen, even under load
+        if evaluate:
+            out.value = _evaluate(browser, session, evaluate)
         out.screenshot = base64.b64decode(browser.send("Page.captureScreenshot", {"format": "png"},
                                                        session)["data"])
         if full_page:

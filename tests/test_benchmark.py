@@ -4,6 +4,7 @@ jobs), the report's pictures, and the report pages in headless Chromium."""
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import shutil
@@ -111,8 +112,9 @@ def test_the_baseline_scores_exactly_100_and_the_summary_follows_the_results(ben
         return sum(values) / 2
     ce = 100 * sum(E("none", s) for s in (1, 2, 3)) / sum(E(LAPLACE, s) for s in (1, 2, 3))
     assert float(summary["none"][f"CE_{GAUSS}"]) == pytest.approx(ce, rel=1e-8)
-    comments = (root / "two" / "summary.csv").read_text().splitlines()[:3]
-    assert "2 of 3 meshes" in comments[0] and "bad.obj" in comments[0]
+    described = {r["path"]: r for r in json.loads((root / "two" / "datapackage.json").read_text())["resources"]}
+    assert "2 of 3 meshes" in described["summary.csv"]["description"]
+    assert "bad.obj" in described["summary.csv"]["description"]
 
 
 def test_none_errors_grow_strictly_with_severity(bench):
@@ -129,10 +131,26 @@ def test_none_errors_grow_strictly_with_severity(bench):
         assert all(b > a for a, b in zip(removed, removed[1:])), removed
 
 
+def test_the_tables_are_plain_csv_with_a_data_dictionary_beside_them(bench):
+    import csv
+    root, _, _ = bench
+    package = json.loads((root / "two" / "datapackage.json").read_text())
+    assert "minimal oriented bounding box" in package["description"]
+    assert [r["path"] for r in package["resources"]] == ["results.csv", "summary.csv", "removal.csv"]
+    for resource in package["resources"]:
+        with open(root / "two" / resource["path"], newline="") as handle:
+            header = next(csv.reader(handle))               # the header on line 1, no comments
+        fields = resource["schema"]["fields"]
+        assert header == [f["name"] for f in fields]
+        assert all(f["type"] in ("string", "integer", "number") and f["description"] for f in fields)
+    meaning = {f["name"]: f["description"] for f in package["resources"][0]["schema"]["fields"]}
+    assert "Eq. 6" in meaning["angle_deg"] and "/ D^2" in meaning["chamfer"]
+    with open(root / "two" / "summary.csv", newline="") as handle:    # what a spreadsheet sees
+        assert [r["method"] for r in csv.DictReader(handle)] == ["none", LAPLACE, "broken"]
+
+
 def test_results_csv_columns_conventions_and_removal_table(bench):
     root, _, _ = bench
-    text = (root / "two" / "results.csv").read_text()
-    assert "Eq. 6" in text and "/ D^2" in text and "minimal oriented bounding box" in text
     rows = read_results(root / "two" / "results.csv")
     assert {"mesh", "family", "severity", "method", "angle_deg", "hausdorff_eq5", "chamfer",
             "seconds"} <= set(rows[0])
@@ -245,8 +263,21 @@ def test_the_report_has_its_tables_plots_and_every_picture(bench):
         assert data[:8] == b"\x89PNG\r\n\x1a\n"
     assert page.count('loading="lazy"') == 2 * 2 * 3 * 3
     assert "mCE" in page and "failed" in page and "http" not in page.replace("http-equiv", "")
-    # a thumbnail coloured by error is not the plain grey of the clean mesh
+    # in a removal strip the clean mesh is drawn from the noisy one's viewpoint (its holes'
+    # side): the torus's silhouettes coincide
     from matplotlib.image import imread
+
+    def silhouette(source):
+        image = imread(root / "two" / source)[..., :3]
+        return np.abs(image - image[0, 0]).sum(axis=2) > 0.05
+    strips = [re.findall(r'<img src="([^"]+)"', strip) for strip in page.split('<div class="strip">')[1:]]
+    removal = [s for s in strips if len(s) == 3 and "torus" in s[0] and HOLES in s[1]]
+    assert len(removal) == 3
+    for clean, noisy, _ in removal:
+        assert clean.endswith("-clean.png")
+        a, b = silhouette(clean), silhouette(noisy)
+        assert (a & b).sum() / (a | b).sum() > 0.98
+    # a thumbnail coloured by error is not the plain grey of the clean mesh
     clean = imread(root / "two" / sources[2])
     noisy = imread(root / "two" / sources[3])
     assert np.abs(clean - noisy).max() > 0.2
@@ -258,6 +289,27 @@ def test_the_progress_bar_counts_rows(tmp_path, capsys):
     run([ball], tmp_path / "out", families=[GAUSS], severities=[1], show_progress=True)
     bar = [line for line in re.split(r"[\r\n]", capsys.readouterr().err) if line.startswith("benchmark:")]
     assert bar and all("row" in line and "mesh" not in line for line in bar), bar[-1:]
+
+
+def test_vertices_no_face_uses_are_left_out_of_the_errors_with_a_warning(tmp_path):
+    from nm_filters.errors import NMFilterWarning
+    sphere = pymeshlab.MeshSet()
+    sphere.create_sphere(subdiv=3)
+    vertices, faces = sphere.current_mesh().vertex_matrix(), sphere.current_mesh().face_matrix()
+    stray = np.array([[3.0, 0, 0], [0, -4.0, 1], [2, 2, 2]])       # used by no face, off the surface
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(np.vstack([vertices, stray]), faces))
+    (tmp_path / "in").mkdir()
+    ms.save_current_mesh(str(tmp_path / "in" / "loose.ply"))
+    with pytest.warns(NMFilterWarning, match="loose.ply has 3 vertices that no face uses"):
+        run([tmp_path / "in" / "loose.ply"], tmp_path / "out", families=[GAUSS], severities=[1],
+            show_progress=False)
+    rows = read_results(tmp_path / "out" / "results.csv")
+    clean = next(r for r in rows if r["severity"] == "0")
+    assert float(clean["hausdorff_eq5"]) == 0.0 and float(clean["chamfer"]) == 0.0
+    noisy = next(r for r in rows if r["severity"] == "1")
+    # D is that of the 642 vertices on the sphere (diameter 2), not of the stray ones' box
+    assert float(noisy["hausdorff_mesh"]) / float(noisy["hausdorff_eq5"]) < 3.6
 
 
 def test_refusals_before_anything_runs(tmp_path):
@@ -284,6 +336,35 @@ def test_command_line_exit_status(bench, tmp_path, capsys):
     assert capsys.readouterr().err.strip().splitlines()[-1].startswith("nm-filters: error: benchmark")
 
 
+def test_run_report_cards_say_remeshed_where_faces_were_replaced_not_removed(tmp_path):
+    from nm_filters.pipeline import percent
+    folder = tmp_path / "in"
+    folder.mkdir()
+    ms = pymeshlab.MeshSet()
+    ms.create_sphere(subdiv=3)
+    ms.save_current_mesh(str(folder / "ball.ply"))
+    pipeline = Pipeline({
+        "remesh": [Step("meshing_isotropic_explicit_remeshing", {"iterations": 2, "targetlen": percent(2)}),
+                   Step(GAUSS, {"sigma": 0.2})],
+        "holes": [Step("meshing_remove_vertex_cluster", {"radius": 0.2})],
+        "holes_closed": [Step("meshing_remove_vertex_cluster", {"radius": 0.2}),
+                         Step("meshing_close_holes", {"maxholesize": 1000})]}, seed=3)
+    run_batch(pipeline, [folder], tmp_path / "run", show_progress=False)
+    run_page(tmp_path / "run", inputs=[folder], show_progress=False)
+    page = (tmp_path / "run" / "report.html").read_text().replace("<wbr>", "")
+    cards = {re.search(r"<b>([^<]+)</b>", card).group(1): card for card in page.split('<div class="card"')[1:]}
+    remeshed = cards["ball_remesh.ply"]
+    faces = json.loads((tmp_path / "run" / "ball_remesh.ply.json").read_text())["faces"]
+    assert faces > 2000
+    assert f"remeshed: faces 1,280 → {faces:,}" in remeshed
+    assert "removed faces" not in remeshed and "removed area" not in remeshed
+    holes = cards["ball_holes.ply"]
+    assert re.search(r"removed faces \d+ of 1,280<br>", holes) and "removed area" in holes
+    assert "remeshed" not in holes
+    closed = cards["ball_holes_closed.ply"]    # removed on purpose, then filled: both said
+    assert re.search(r"removed faces \d+ of 1,280, \d+ new<br>", closed) and "removed area" in closed
+
+
 # -- the pages in a real browser ------------------------------------------------------------
 
 def _chromium():
@@ -303,9 +384,34 @@ def _looks_right(visit_result):
     assert (np.abs(shot - shot[0, 0]).sum(axis=2) > 0.3).mean() > 0.05
 
 
+# the captions whose lines break inside a word: a line that starts after a character that is
+# neither a separator ("_", ":", ",", space) nor the end of a word
+_BROKEN_WORDS = """
+JSON.stringify([...document.querySelectorAll('figcaption b, .card .meta b, .card .meta .chain')]
+  .filter(element => {
+    let top = null, before = '', broken = false;
+    const walker = document.createTreeWalker(element, NodeFilter.SHOW_TEXT);
+    for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+      for (let i = 0; i < node.length; i++) {
+        const range = document.createRange(); range.setStart(node, i); range.setEnd(node, i + 1);
+        const box = range.getClientRects()[0];
+        if (!box) { continue; }
+        if (top !== null && box.top > top + 1 && !/[_:,\\s]/.test(before)) { broken = true; }
+        top = box.top; before = node.data[i];
+      }
+    }
+    return broken;
+  }).map(element => element.textContent))
+"""
+
+
 def test_the_benchmark_report_in_headless_chromium(bench):
     root, _, _ = bench
-    _looks_right(visit(root / "two" / "report.html", binary=_chromium()))
+    seen = visit(root / "two" / "report.html", binary=_chromium(), evaluate=_BROKEN_WORDS)
+    _looks_right(seen)
+    assert seen.value == []       # apply_coord_laplacian_smoothing wraps at its underscores
+    page = (root / "two" / "report.html").read_text()
+    assert "apply_<wbr>coord_<wbr>laplacian_<wbr>smoothing:<wbr>stepsmoothnum=2" in page
 
 
 def test_the_run_report_in_headless_chromium(bench, tmp_path, capsys):
@@ -319,6 +425,8 @@ def test_the_run_report_in_headless_chromium(bench, tmp_path, capsys):
     assert page.count('class="card"') == 6 and page.count("<img ") == 4
     assert "moved vertices 642 of 642" in page and "removed area" in page and "seed " in page
     assert "failed" in page  # bad.obj's two outputs
-    _looks_right(visit(tmp_path / "run" / "report.html", binary=binary))
+    seen = visit(tmp_path / "run" / "report.html", binary=binary, evaluate=_BROKEN_WORDS)
+    _looks_right(seen)
+    assert seen.value == []
     shutil.rmtree(tmp_path / "run" / "report_files")
     assert main(["report", str(tmp_path), "--quiet"]) == 1  # not a run folder
