@@ -229,12 +229,14 @@ def run_task(task: dict) -> dict:
                 if path.exists() and not task.get("overwrite") and not _sidecar_says_made_here(task, path):
                     raise FileExistsError(f"{path.name} exists and was not made by this recipe from "
                                           "this input; use --overwrite to replace it")
-            save_result(ms, out, extra=extra, overwrite=True)
+            # the writer's companions (an OBJ's .mtl, texture images) are the row's files too;
+            # a texture shared by outputs of one folder is owned by each of their rows
+            companions = save_result(ms, out, extra=extra, overwrite=True).get("companions", [])
             current = ms.current_mesh_id()
             for mesh_id, path in further:
                 written += _output_files(path)
                 ms.set_current_mesh(mesh_id)
-                save_result(ms, path, extra=extra, overwrite=True)
+                companions += save_result(ms, path, extra=extra, overwrite=True).get("companions", [])
             ms.set_current_mesh(current)
         except Exception as error:  # a bad input is reported, never stops the batch
             for path in written:
@@ -243,7 +245,8 @@ def run_task(task: dict) -> dict:
             # the input's name, not its absolute path: rows do not depend on where inputs live
             message = " ".join(str(error).replace(task["input"], task["input_name"]).split())
             return manifest_row(task, "failed", error=f"{type(error).__name__}: {message}")
-    return manifest_row(task, "done", files={p.name: file_sha256(p) for p in written})
+    files = written + [out.parent / name for name in sorted(set(companions))]
+    return manifest_row(task, "done", files={p.name: file_sha256(p) for p in files})
 
 
 def _check_loaded(ms) -> None:

@@ -291,7 +291,10 @@ def save_result(ms, output, *, extra: dict | None = None, overwrite: bool = Fals
     Returns
     -------
     dict
-        The sidecar that was written.
+        The sidecar that was written. Its ``companions`` (present when there are any) name the
+        files the mesh writer put beside the mesh and the mesh refers to: an OBJ's
+        ``NAME.obj.mtl``, and the mesh's texture images, written as pymeshlab's
+        ``save_current_mesh`` does, so that a textured input stays textured.
 
     Examples
     --------
@@ -311,6 +314,7 @@ def save_result(ms, output, *, extra: dict | None = None, overwrite: bool = Fals
     moves = []
     try:   # everything is written before anything is moved into place, the sidecar last
         moves += _stage_mesh(ms, output, save_options or {}, folder)
+        companions = sorted(final.name for _, final in moves if final != output)
         sidecar = {
             "schema": SIDECAR_SCHEMA,
             "output": output.name,
@@ -320,6 +324,8 @@ def save_result(ms, output, *, extra: dict | None = None, overwrite: bool = Fals
             "faces": ms.current_mesh().face_number(),
         }
         sidecar["ground_truth"] = ground_truth_path(output).name if with_ground_truth else None
+        if companions:   # files the writer added beside the mesh that it refers to (.mtl, textures)
+            sidecar["companions"] = companions
         sidecar.update(extra or {})
         if with_ground_truth:
             npz = ground_truth_path(output)

@@ -373,10 +373,11 @@ def run_page(run_dir, *, inputs=(), jobs: int = 1, show_progress: bool = True) -
     thumbs = run_dir / RUN_FILES
     thumbs.mkdir(exist_ok=True)
     rows = [manifest[name] for name in sorted(manifest)]
-    # every mesh a done row wrote (a virtual scan writes one per view besides the output)
+    # every mesh a done row wrote (a virtual scan writes one per view besides the output): the
+    # files with a sidecar (not a sidecar, ground truth, .mtl or texture)
     meshes = [(name, row) for row in rows if row.get("status") == "done"
               for name in [row["output"]] + sorted(n for n in row.get("files", {})
-                                                   if n != row["output"] and not n.endswith((".json", ".npz")))
+                                                   if n != row["output"] and n + ".json" in row["files"])
               if (run_dir / name).is_file()]
     work = [{"mesh": str(run_dir / name), "png": str(thumbs / f"{row['files'][name][:20]}-{_THUMB_VERSION}.png"),
              "clean": clean_by_hash.get(row.get("input_sha256"))} for name, row in meshes]

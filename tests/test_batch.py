@@ -442,3 +442,32 @@ def test_a_separate_dask_cluster_losing_a_worker_gives_the_same_bytes(inputs, tm
         for process in processes:
             process.kill()
             process.wait()
+
+
+def test_a_textured_input_keeps_its_texture_and_the_rows_own_it(tmp_path):
+    """bunny10k's TextureDouble_A.png is written beside its outputs, as pymeshlab's
+    save_current_mesh does, and each row that refers to it owns it (and the OBJ's .mtl): the
+    manifest has their hashes, so a resume checks them and redoes the rows when one is lost."""
+    from nm_filters import sample_mesh
+    from nm_filters.report import run_page
+    textured = Path(sample_mesh("bunny10k"))
+    pipeline = Pipeline({"a": [Step("apply_coord_noise_gaussian", {"sigma": 0.1})],
+                         "b": [Step("apply_coord_noise_laplace", {"scale": 0.1})]}, seed=0)
+    run_batch(pipeline, [textured], tmp_path / "out", fmt="obj", show_progress=False)
+    rows = read_manifest(tmp_path / "out")
+    texture = tmp_path / "out" / "TextureDouble_A.png"
+    assert texture.is_file()
+    for name, row in rows.items():
+        assert row["files"]["TextureDouble_A.png"] == file_sha256(texture)
+        assert row["files"][name + ".mtl"] == file_sha256(tmp_path / "out" / (name + ".mtl"))
+        sidecar = json.loads((tmp_path / "out" / (name + ".json")).read_text())
+        assert sidecar["companions"] == ["TextureDouble_A.png", name + ".mtl"]
+    listed = {n for row in rows.values() for n in row["files"]} | {MANIFEST}
+    assert listed == {p.name for p in (tmp_path / "out").iterdir()}     # no file nobody owns
+    again = run_batch(pipeline, [textured], tmp_path / "out", fmt="obj", show_progress=False)
+    assert (again.done, again.skipped) == (0, 2)
+    texture.unlink()
+    again = run_batch(pipeline, [textured], tmp_path / "out", fmt="obj", show_progress=False)
+    assert (again.done, again.skipped) == (2, 0) and texture.is_file()
+    run_page(tmp_path / "out", show_progress=False)   # the texture and .mtl are no outputs of their own
+    assert (tmp_path / "out" / "report.html").read_text().count('class="card"') == 2
