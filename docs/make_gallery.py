@@ -20,6 +20,7 @@ import pymeshlab
 
 import nm_filters
 from nm_filters import meshset
+from nm_filters.kernels.distances import boundary_edges
 from nm_filters.render import (label_colors, plot_cluster_probability, plot_shift_histograms, render_meshes,
                                view_rotation)
 from nm_filters.stats import compare_noise
@@ -29,6 +30,7 @@ BUNNY = Path(nm_filters.sample_mesh("bunny"))
 PANEL = {"width": 320, "height": 300}
 MAX_BYTES = 300_000
 NVT_COLORS = ["#c8ccd8", "#c8ccd8", "#1f77b4", "#d62728", "#ff7f0e"]  # -, plane, edge, corner, transitional
+RED = "#d62728"   # label_colors' colour of label 1: removed faces, faces on a hole's rim
 
 
 def load(path) -> pymeshlab.MeshSet:
@@ -74,23 +76,44 @@ def facing_vertex(path, azimuth, elevation) -> int:
     return int(np.argmax(meshset.vertex_matrix(load(path)) @ view_rotation(azimuth, elevation)[2]))
 
 
+def rim_colors(ms) -> np.ndarray:
+    """Face colours of a holed mesh: red for the faces on a hole's rim (touching a boundary
+    edge), so that every hole shows as a red outline, whatever its size."""
+    vertices, faces = meshset.vertex_matrix(ms), meshset.face_matrix(ms)
+    on_rim = np.zeros(len(vertices), dtype=bool)
+    on_rim[boundary_edges(faces, len(vertices)).ravel()] = True
+    return label_colors(on_rim[faces].any(axis=1).astype(int))
+
+
+TOPOLOGY_VIEW = {"azimuth": -50.0, "elevation": 35.0}
+
+
+def topology_calls(centre: int) -> list:
+    """(title, filter, parameters) of the topology figures, clusters centred on ``centre``."""
+    # solid holes (sigma below 0.399 and R / h = 0.2: every vertex within R goes) whose centres
+    # are D = 0.1 apart, less than 2 R: 'merged' keeps returning near the first centres (one
+    # compact hole), 'separated' walks away from them (one long chain of four)
+    hole = {"radius": 0.07, "divider": 0.35, "sigma": 0.3}
+    chain = {"center": centre, "count": 4, "spacing": 0.1, "seed": 2, **hole}
+    return [("random vertices 3 %", "meshing_remove_random_vertices", {"probability": 0.03, "seed": 2}),
+            ("one cluster", "meshing_remove_vertex_cluster", {"center": centre, "seed": 2, **hole}),
+            ("4 clusters, merged", "meshing_remove_vertex_cluster_set", {"strategy": "merged", **chain}),
+            ("4 clusters, separated", "meshing_remove_vertex_cluster_set", {"strategy": "separated", **chain})]
+
+
 def topology_noise(out: Path) -> None:
-    view = {"azimuth": -30.0, "elevation": 15.0}
-    centre = facing_vertex(BUNNY, **view)
-    calls = [("random vertices 3 %", "meshing_remove_random_vertices", {"probability": 0.03, "seed": 2}),
-             ("one cluster", "meshing_remove_vertex_cluster", {"center": centre, "seed": 2}),
-             ("3 clusters, merged", "meshing_remove_vertex_cluster_set",
-              {"center": centre, "strategy": "merged", "seed": 2}),
-             ("3 clusters, separated", "meshing_remove_vertex_cluster_set",
-              {"center": centre, "strategy": "separated", "seed": 2})]
+    view = TOPOLOGY_VIEW
+    calls = topology_calls(facing_vertex(BUNNY, **view))
     if not available([name for _, name, _ in calls]):
         return
     results = [removed_on_clean(BUNNY, name, **p) for _, name, p in calls]
     titles = [t for t, _, _ in calls]
     render_meshes([r[0] for r in results], out / "topology_removed.png", titles=titles,
-                  face_colors=[r[1] for r in results], **view, **PANEL)
+                  face_colors=[r[1] for r in results], legend=[("removed faces", RED)],
+                  **view, **PANEL)
     render_meshes([r[2] for r in results], out / "topology_holes.png", titles=titles,
-                  same_frame=True, **view, **PANEL)
+                  face_colors=[rim_colors(r[2]) for r in results], same_frame=True,
+                  legend=[("faces on the rim of a hole", RED)], **view, **PANEL)
 
 
 def nvt(out: Path, shared: Path) -> None:
@@ -103,10 +126,13 @@ def nvt(out: Path, shared: Path) -> None:
     classified = noisy(mesh, "compute_scalar_nvt_class_per_face")
     classes = label_colors(nm_filters.ground_truth(classified)["nvt_class"], NVT_COLORS)
     clean, removed, holed = removed_on_clean(mesh, "meshing_remove_nvt_patches", classes=["corner"], seed=3)
+    legend = zip(["plane", "edge", "corner", "transitional"], NVT_COLORS[1:])
     render_meshes([classified, clean, holed], out / "nvt_patches.png", same_frame=True,
                   titles=["NVT classes", "corner patches (red)",
                           "after removal"],
-                  face_colors=[classes, removed, None], azimuth=-140, elevation=25, width=420, height=360)
+                  face_colors=[classes, removed, None], azimuth=-140, elevation=25, width=420, height=360,
+                  legend=[(f"class: {name}", colour) for name, colour in legend]
+                  + [("removed (middle panel)", RED)])
 
 
 def sensor(out: Path) -> None:
@@ -144,18 +170,21 @@ def virtual_scan(out: Path) -> None:
     error = nm_filters.ground_truth(recon)["scan_distance"] * info["scene_scale"] * 1000   # mm
     limit = float(np.percentile(np.abs(error), 99))
     Figure, _ = _figure_class()
-    width, height, count = 330, 300, 5
-    fig = Figure(figsize=(count * width / 100, height / 100), dpi=100, facecolor="white")
+    width, height, count, keys = 330, 300, 5, 56      # keys: the strip below the panels
+    total = height + keys
+    fig = Figure(figsize=(count * width / 100, total / 100), dpi=100, facecolor="white")
+    low = keys / total                                 # the panels' bottom, as a figure fraction
     # every 3-D panel seen from the camera of the depth image, the bunny's front
     towards = (camera - target) / np.linalg.norm(camera - target)   # view_rotation's viewer side
     look = {"azimuth": float(np.degrees(np.arctan2(-towards[0], towards[2]))),
             "elevation": float(np.degrees(np.arcsin(towards[1]))), "width": width, "height": height - 40}
     frame = meshset.vertex_matrix(load(BUNNY))
-    ax = fig.add_axes([0.0, 0.03, 0.8 / count, 0.8])
+    ax = fig.add_axes([0.0, low + 0.03 * height / total, 0.8 / count, 0.8 * height / total])
     rows, cols = np.nonzero(np.isfinite(depth))
     shown = ax.imshow(depth[rows.min():rows.max() + 1, cols.min():cols.max() + 1], cmap="viridis")
     ax.set_axis_off()
-    bar = fig.colorbar(shown, cax=fig.add_axes([0.81 / count, 0.1, 0.02 / count * 2, 0.65]))
+    bar = fig.colorbar(shown, cax=fig.add_axes([0.81 / count, low + 0.1 * height / total, 0.02 / count * 2,
+                                                0.65 * height / total]))
     bar.ax.tick_params(labelsize=7)
     bar.set_label("depth along the optical axis (m)", fontsize=7)
     panels = [rasterize(*range_mesh, frame=frame, **look)]
@@ -171,7 +200,7 @@ def virtual_scan(out: Path) -> None:
     titles = [f"depth image, view {view + 1} of 6", "its range mesh", "fused points, coloured by view",
               "screened Poisson reconstruction", f"signed error (±{limit:.1f} mm)"]
     for k, image in enumerate(panels, start=1):
-        ax = fig.add_axes([k / count, 0.0, 1 / count, (height - 40) / height])
+        ax = fig.add_axes([k / count, low, 1 / count, (height - 40) / total])
         ax.set_axis_off()
         if image is not None:
             ax.imshow(image, interpolation="nearest")
@@ -189,7 +218,20 @@ def virtual_scan(out: Path) -> None:
         ax.set_ylim(framed[:, 1].min() - pad[1], framed[:, 1].max() + pad[1])
         ax.set_aspect("equal")
     for k, title in enumerate(titles):
-        fig.text((k + 0.5) / count, 0.97, title, ha="center", va="top", fontsize=10)
+        fig.text((k + 0.5) / count, 1 - 0.03 * height / total, title, ha="center", va="top", fontsize=10)
+    # under the fused points: which colour is which view; under the error: its colour bar
+    from matplotlib.patches import Patch
+    fig.legend(handles=[Patch(facecolor=palette[k % 10], label=f"view {k + 1}") for k in range(6)],
+               loc="center", bbox_to_anchor=(2.5 / count, 0.5 * low), ncol=3, fontsize=7, frameon=False,
+               handlelength=1.2, columnspacing=0.8, title="colour: the camera that saw the point",
+               title_fontsize=7)
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    scale = ScalarMappable(norm=Normalize(-limit, limit), cmap=colormaps["RdBu_r"])
+    bar = fig.colorbar(scale, cax=fig.add_axes([4.15 / count, 0.62 * low, 0.7 / count, 0.14 * low]),
+                       orientation="horizontal")
+    bar.ax.tick_params(labelsize=7)
+    bar.set_label("signed distance to the clean surface, mm (red: outside)", fontsize=7)
     _save(fig, out / "virtual_scan.png")
 
 
@@ -221,10 +263,14 @@ def histograms(out: Path, shared: Path) -> None:
 
 
 def compact(png: Path) -> None:
-    """Rewrite a PNG with a 256-colour palette (renders of noisy meshes compress badly)."""
+    """Rewrite a PNG with a 256-colour palette (renders of noisy meshes compress badly).
+
+    Median cut refined by four k-means passes: median cut alone turned the top of the virtual
+    scan's depth colour bar orange (a channel 113 of 255 off; 76 pixels more than 30 off with
+    the passes, 536 without); maximum coverage posterises the depth image."""
     from PIL import Image
     with Image.open(png) as image:
-        small = image.convert("RGB").quantize(colors=256, dither=Image.Dither.NONE)
+        small = image.convert("RGB").quantize(colors=256, kmeans=4, dither=Image.Dither.NONE)
     small.save(png, optimize=True)
 
 

@@ -97,3 +97,30 @@ def test_the_quickstart_hole_is_one_hole(tmp_path, monkeypatch):
     with np.load(tmp_path / "bunny_noisy.ply.npz") as truth:
         assert truth["removed_faces"].sum() > 1000
         assert truth["removed_faces"].size - truth["removed_faces"].sum() == ms.current_mesh().face_number()
+
+
+def test_the_gallery_topology_figure_shows_what_its_caption_says():
+    """docs/gallery.md: one solid hole per cluster call, and the separated chain reaches
+    farther than the merged one (the difference the picture shows)."""
+    import sys
+    import numpy as np
+    from nm_filters.metrics import hole_count
+    sys.path.insert(0, str(ROOT / "docs"))
+    try:
+        import make_gallery as gallery
+    finally:
+        sys.path.remove(str(ROOT / "docs"))
+    calls = gallery.topology_calls(gallery.facing_vertex(gallery.BUNNY, **gallery.TOPOLOGY_VIEW))
+    results = [gallery.removed_on_clean(gallery.BUNNY, name, **params) for _, name, params in calls]
+    holes = [hole_count(holed) for _, _, holed in results]
+    assert holes[0] > 100 and holes[1:] == [1, 1, 1]
+    clean = results[0][0].current_mesh()
+    vertices, faces = clean.vertex_matrix(), clean.face_matrix()
+
+    def reach(colors):   # diagonal of the box of the removed faces (red, label 1)
+        removed = vertices[faces[np.flatnonzero(colors[:, 0] > colors[:, 2])].ravel()]
+        return float(np.linalg.norm(np.ptp(removed, axis=0)))
+    merged, separated = reach(results[2][1]), reach(results[3][1])
+    assert separated > 1.4 * merged
+    rims = gallery.rim_colors(results[1][2])     # the one hole's outline is red, the rest grey
+    assert 0 < (rims[:, 0] > rims[:, 2]).sum() < 0.05 * len(rims)
