@@ -16,7 +16,8 @@ def register(subparsers) -> None:
         description="Every clean mesh gets every family at every severity once (recorded seeds); every "
                     "method (always 'none', the noisy mesh itself) runs on the same noisy meshes and on "
                     "the clean ones (severity 0). Writes results.csv, summary.csv (CE per family, mCE, "
-                    "relative mCE against --baseline), removal.csv, plots/ and report.html. A rerun "
+                    "relative mCE against --baseline), removal.csv (plain CSV; their columns explained "
+                    "in datapackage.json), plots/ and report.html. A rerun "
                     "skips finished rows. Exit status 1 when a row failed.")
     p.add_argument("--input", "-i", nargs="+", type=Path, required=True, metavar="MESH|DIR",
                    help="clean mesh files and folders (searched recursively)")
