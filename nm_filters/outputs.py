@@ -354,12 +354,12 @@ def save(ms, path, *, overwrite: bool = True, **options) -> dict:
 
     Examples
     --------
-    >>> import pymeshlab, tempfile, os, nm_filters
-    >>> ms = pymeshlab.MeshSet(); ms.create_sphere(subdiv=2)
-    >>> _ = nm_filters.apply_coord_noise_gaussian(ms, seed=1)
-    >>> out = os.path.join(tempfile.mkdtemp(), "noisy.ply")
-    >>> nm_filters.save(ms, out)["ground_truth"]
-    'noisy.ply.npz'
+    >>> import os, tempfile, pymeshlab, nm_filters
+    >>> ms = pymeshlab.MeshSet(); ms.create_torus()
+    >>> ms = nm_filters.meshing_remove_random_vertices(ms, probability=0.1, seed=0)
+    >>> folder = tempfile.mkdtemp(); _ = nm_filters.save(ms, os.path.join(folder, "holed.ply"))
+    >>> sorted(os.listdir(folder))
+    ['holed.ply', 'holed.ply.json', 'holed.ply.npz']
     """
     options.setdefault("with_ground_truth", bool(history(ms)))
     return save_result(ms, path, overwrite=overwrite, **options)
