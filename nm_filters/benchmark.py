@@ -12,8 +12,9 @@ ImageNet-C's protocol for mesh denoisers (``nm-filters benchmark``, :func:`run`)
    on worker processes or Dask, a rerun skips finished rows, and a failing method or mesh is
    a failed row while the rest is done;
 3. ``results.csv`` (one row per mesh, family, severity and method), ``summary.csv`` (CE per
-   family, mCE, relative mCE; :mod:`nm_filters.mce`), ``removal.csv``, ``plots/*.png`` and
-   ``report.html`` (:mod:`nm_filters.report`) are written from the rows.
+   family, mCE, relative mCE; :mod:`nm_filters.mce`), ``removal.csv`` — plain CSV, their
+   columns explained in ``datapackage.json`` beside them (:data:`FIELDS`) —, ``plots/*.png``
+   and ``report.html`` (:mod:`nm_filters.report`) are written from the rows.
 
 Errors, in the paper's normalisation (:func:`nm_filters.metrics.paper_errors`), with D the
 diagonal of the *noisy* mesh's minimal oriented bounding box:
@@ -388,8 +389,8 @@ def _write_csv(path: Path, columns, rows) -> Path:
     return path
 
 
-def _field(column: str, family_columns=()) -> dict:
-    kind, text = FIELDS["CE_<family>" if column in family_columns else column]
+def _field(column: str) -> dict:
+    kind, text = FIELDS["CE_<family>" if column.startswith("CE_") else column]
     return {"name": column, "type": kind, "description": text}
 
 
@@ -398,8 +399,7 @@ def _write_dictionary(output: Path, tables) -> Path:
     column's name, type and meaning; each table's description holds the run's facts)."""
     resources = [{"name": path.stem, "path": path.name, "format": "csv", "encoding": "utf-8",
                   "description": description,
-                  "schema": {"fields": [_field(c, [c for c in columns if c.startswith("CE_")])
-                                        for c in columns], "missingValues": [""]}}
+                  "schema": {"fields": [_field(c) for c in columns], "missingValues": [""]}}
                  for path, columns, description in tables]
     package = {"name": "nm-filters-benchmark", "profile": "tabular-data-package",
                "description": "Tables of nm-filters benchmark (docs/benchmark.md). " + _D + ".",

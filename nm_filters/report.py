@@ -207,8 +207,8 @@ def benchmark_page(path, *, rows, summary, removal, families, severities, labels
         for mesh in meshes:
             for s in severities:
                 clean, noisy = by_key.get((mesh, family, 0, labels[0])), by_key.get((mesh, family, s, labels[0]))
-                if clean and noisy and noisy["status"] == "done" and noisy.get("clean_thumbnail"):   # a removal: from the holes' side
-                    clean = {**clean, "thumbnail": noisy["clean_thumbnail"]}
+                if clean and noisy and noisy["status"] == "done" and noisy.get("clean_thumbnail"):
+                    clean = {**clean, "thumbnail": noisy["clean_thumbnail"]}   # a removal's view
                 strip = [f'<div class="strip"><div class="label">{_e(mesh)}<br>severity {s}</div>',
                          _figure(clean, "clean")]
                 strip += [_figure(by_key.get((mesh, family, s, label)),
