@@ -7,11 +7,11 @@ from pathlib import Path
 
 from .. import registry
 from ..errors import NMFilterError, ParameterError, suggest
-from ..loading import load
-from ..outputs import check_paths, file_sha256, further_outputs, save_result
-from ..progress import Steps, is_big_input
+from ..one_mesh import transform_file
+from ..outputs import check_paths
+from ..registry import parse_params
 
-__all__ = ["register", "parse_param", "parse_params"]
+__all__ = ["register"]
 
 
 def register(subparsers) -> None:
@@ -36,50 +36,11 @@ def register(subparsers) -> None:
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                    help="a filter parameter (repeatable); values are read as JSON, else as text")
     p.add_argument("--seed", type=int, help="random seed (nm filters)")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing OUTPUT")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing OUTPUT, OUTPUT.json or OUTPUT.npz")
     p.add_argument("--compress", action="store_true",
                    help="deflate OUTPUT.npz: about 40 %% smaller, about ten times slower to write")
     p.set_defaults(func=_apply)
-
-
-def parse_param(text: str) -> tuple[str, object]:
-    """Split ``key=value``; the value is JSON if it parses (numbers, true, lists), else text.
-
-    Examples
-    --------
-    >>> parse_param("sigma=0.3"), parse_param("direction=random"), parse_param("classes=[\\"edge\\"]")
-    (('sigma', 0.3), ('direction', 'random'), ('classes', ['edge']))
-    """
-    key, sep, value = text.partition("=")
-    if not sep or not key.strip():
-        raise ValueError(f"expected KEY=VALUE, got {text!r}")
-    try:
-        return key.strip(), json.loads(value)
-    except json.JSONDecodeError:
-        return key.strip(), value
-
-
-def parse_params(texts) -> dict:
-    """``key=value`` texts as a dict (see :func:`parse_param`); a key given twice is refused
-    (ValueError naming it) rather than silently keeping one of the values.
-
-    Examples
-    --------
-    >>> parse_params(["sigma=0.3", "seed=1"])
-    {'sigma': 0.3, 'seed': 1}
-    >>> parse_params(["sigma=0.3", "sigma=0.4"])
-    Traceback (most recent call last):
-    ...
-    ValueError: sigma is given twice (0.3 and 0.4); give each parameter once
-    """
-    params = {}
-    for text in texts:
-        key, value = parse_param(text)
-        if key in params:
-            raise ValueError(f"{key} is given twice ({params[key]!r} and {value!r}); give each "
-                             "parameter once")
-        params[key] = value
-    return params
 
 
 def _list(args) -> int:
@@ -134,25 +95,11 @@ def _apply(args) -> int:
             raise NMFilterError(args.name, f"the seed is given twice (--seed {args.seed} and --param "
                                 f"seed={params['seed']!r}); give one", "--seed")
         params["seed"] = args.seed
-    with Steps(3, desc="apply", enabled=is_big_input([args.input])) as steps:
-        steps(f"reading {args.input.name}")
-        ms = load(args.input)
-        steps(args.name)
+    nm_filter = registry.is_nm_filter(args.name)
+    # a pymeshlab filter is recorded too; it leaves no ground truth
+    extra = {} if nm_filter else {"pymeshlab_filter": {"filter": args.name, "parameters": params}}
+
+    def change(ms) -> bool:
         registry.apply_filter(ms, args.name, **params)
-        steps(f"writing {args.output.name}")
-        extra = {"input": {"path": str(args.input), "sha256": file_sha256(args.input)}}
-        nm_filter = registry.is_nm_filter(args.name)
-        if not nm_filter:  # a pymeshlab filter: record it too; it leaves no ground truth
-            extra["pymeshlab_filter"] = {"filter": args.name, "parameters": params}
-        further = further_outputs(ms, args.output)   # e.g. one range mesh per view of a scan
-        taken = [path for _, path in further if path.exists()]
-        if taken and not args.overwrite:
-            raise FileExistsError(f"{taken[0]} exists (use --overwrite to replace it)")
-        save_result(ms, args.output, extra=extra, overwrite=args.overwrite, with_ground_truth=nm_filter,
-                    compress_ground_truth=args.compress)
-        for mesh_id, path in further:
-            ms.set_current_mesh(mesh_id)
-            save_result(ms, path, extra=extra, overwrite=True, compress_ground_truth=args.compress)
-    for path in [args.output, *(path for _, path in further)]:
-        print(f"wrote {path}")
-    return 0
+        return nm_filter
+    return transform_file(args, args.name, change, extra)
