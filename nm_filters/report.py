@@ -322,7 +322,7 @@ def _run_card(name: str, row: dict, run_dir: Path, figures: dict | None, picture
         facts.append(f"moved vertices {f['moved']:,} of {f['vertices']:,}")
     # original faces gone while new ones came (a remesher) were replaced, not removed: removal
     # figures only where no face is new or an nm filter removed elements on purpose
-    removing = not f.get("new_faces") or any(is_removal_filter(s["filter"]) and registry.is_nm_filter(s["filter"])
+    removing = not f.get("new_faces") or any(registry.is_nm_filter(s["filter"]) and is_removal_filter(s["filter"])
                                              for s in sidecar.get("steps", []))
     if f.get("faces_before") and not removing:
         facts.append(f"remeshed: faces {f['faces_before']:,} → {f['faces']:,}")
