@@ -282,12 +282,14 @@ def run_task(task: dict) -> dict:
                 if path.exists() and not task.get("overwrite") and not _sidecar_says_made_here(task, path):
                     raise FileExistsError(f"{path.name} exists and was not made by this recipe from "
                                           "this input; use --overwrite to replace it")
-            save_result(ms, out, extra=extra, overwrite=True)
+            # the writer's companions (an OBJ's .mtl, texture images) are the row's files too;
+            # a texture shared by outputs of one folder is owned by each of their rows
+            companions = save_result(ms, out, extra=extra, overwrite=True).get("companions", [])
             current = ms.current_mesh_id()
             for mesh_id, path in further:
                 written += _output_files(path)
                 ms.set_current_mesh(mesh_id)
-                save_result(ms, path, extra=extra, overwrite=True)
+                companions += save_result(ms, path, extra=extra, overwrite=True).get("companions", [])
             ms.set_current_mesh(current)
         except Exception as error:  # a bad input is reported, never stops the batch
             for path in written:
@@ -296,7 +298,8 @@ def run_task(task: dict) -> dict:
             # the input's name, not its absolute path: rows do not depend on where inputs live
             message = " ".join(str(error).replace(task["input"], task["input_name"]).split())
             return manifest_row(task, "failed", error=f"{type(error).__name__}: {message}")
-    return manifest_row(task, "done", files={p.name: file_sha256(p) for p in written})
+    files = written + [out.parent / name for name in sorted(set(companions))]
+    return manifest_row(task, "done", files={p.name: file_sha256(p) for p in files})
 
 
 def _check_loaded(ms) -> None:
@@ -592,7 +595,8 @@ def run_batch(pipeline, inputs, output_dir, *, jobs: int = 1, scheduler: str | N
 
 def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
               scheduler: str | None = None, desc: str = "run", show_progress: bool = True,
-              limits: Limits | None = None, overwrite: bool = False) -> tuple[dict, BatchSummary]:
+              limits: Limits | None = None, overwrite: bool = False,
+              unit: str = "mesh") -> tuple[dict, BatchSummary]:
     """Run ``worker`` over ``tasks`` with the batch engine's guarantees; write the manifest.
 
     The engine under :func:`run_batch`, for other kinds of task (the denoising benchmark's
@@ -623,6 +627,8 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
         Worker recycling, time limit and memory ceiling (default ``Limits()``).
     overwrite : bool
         Replace files at the outputs' names whatever made them.
+    unit : str
+        What the progress bar counts (a task of :func:`run_batch` is one output mesh).
 
     Returns
     -------
@@ -667,7 +673,7 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
                 todo.append({**task, "overwrite": True} if overwrite else task)
         with _open_manifest(output_dir) as handle:
             results = _executor_results(todo, jobs, scheduler, worker, limits) if todo else iter(())
-            for row in progress(results, total=len(todo), desc=desc,
+            for row in progress(results, total=len(todo), desc=desc, unit=unit,
                                 enabled=show_progress and bool(todo)):
                 if summary.manifest_error is None:
                     try:

@@ -33,8 +33,8 @@ from .errors import NMFilterError
 from .records import ground_truth, history
 from .registry import GENERATED_MESHES
 
-__all__ = ["versions", "file_sha256", "save_result", "further_outputs", "check_paths", "check_output_suffix", "write_npz",
-           "write_json", "open_new", "sidecar_path", "ground_truth_path", "temporary_of"]
+__all__ = ["versions", "file_sha256", "save", "save_result", "further_outputs", "check_paths", "check_output_suffix",
+           "write_npz", "write_json", "open_new", "sidecar_path", "ground_truth_path", "temporary_of"]
 
 SIDECAR_SCHEMA = 1
 _ZIP_EPOCH = (1980, 1, 1, 0, 0, 0)
@@ -346,7 +346,10 @@ def save_result(ms, output, *, extra: dict | None = None, overwrite: bool = Fals
     Returns
     -------
     dict
-        The sidecar that was written.
+        The sidecar that was written. Its ``companions`` (present when there are any) name the
+        files the mesh writer put beside the mesh and the mesh refers to: an OBJ's
+        ``NAME.obj.mtl``, and the mesh's texture images, written as pymeshlab's
+        ``save_current_mesh`` does, so that a textured input stays textured.
 
     Examples
     --------
@@ -367,6 +370,7 @@ def save_result(ms, output, *, extra: dict | None = None, overwrite: bool = Fals
     moves = []
     try:   # everything is written before anything is moved into place, the sidecar last
         moves += _stage_mesh(ms, output, save_options or {}, folder)
+        companions = sorted(final.name for _, final in moves if final != output)
         sidecar = {
             "schema": SIDECAR_SCHEMA,
             "output": output.name,
@@ -376,6 +380,8 @@ def save_result(ms, output, *, extra: dict | None = None, overwrite: bool = Fals
             "faces": ms.current_mesh().face_number(),
         }
         sidecar["ground_truth"] = ground_truth_path(output).name if with_ground_truth else None
+        if companions:   # files the writer added beside the mesh that it refers to (.mtl, textures)
+            sidecar["companions"] = companions
         sidecar.update(extra or {})
         if with_ground_truth:
             npz = ground_truth_path(output)
@@ -391,6 +397,28 @@ def save_result(ms, output, *, extra: dict | None = None, overwrite: bool = Fals
             path.unlink()
         folder.rmdir()
     return sidecar
+
+
+def save(ms, path, *, overwrite: bool = True, **options) -> dict:
+    """Save the current mesh like ``ms.save_current_mesh(path)``, with its sidecar
+    ``PATH.json`` (filters, parameters, seeds, versions) and ground truth ``PATH.npz``.
+
+    ``nm_filters.save``: :func:`save_result` with ``overwrite=True`` by default, as
+    ``save_current_mesh`` replaces an existing file, and the ground truth only for a mesh an
+    nm filter changed (else no ``.npz``); ``options`` are :func:`save_result`'s
+    (``save_options``, ``extra``, ``compress_ground_truth``, ``with_ground_truth``).
+
+    Examples
+    --------
+    >>> import os, tempfile, pymeshlab, nm_filters
+    >>> ms = pymeshlab.MeshSet(); ms.create_torus()
+    >>> ms = nm_filters.meshing_remove_random_vertices(ms, probability=0.1, seed=0)
+    >>> folder = tempfile.mkdtemp(); _ = nm_filters.save(ms, os.path.join(folder, "holed.ply"))
+    >>> sorted(os.listdir(folder))
+    ['holed.ply', 'holed.ply.json', 'holed.ply.npz']
+    """
+    options.setdefault("with_ground_truth", bool(history(ms)))
+    return save_result(ms, path, overwrite=overwrite, **options)
 
 
 def further_outputs(ms, output) -> list[tuple[int, Path]]:

@@ -76,6 +76,7 @@ class PageVisit:
     screenshot: bytes = b""
     wall_load_s: float = 0.0
     until: object = None
+    value: object = None
 
 
 class _Browser:
@@ -163,7 +164,7 @@ def _evaluate(browser: _Browser, session: str, expression: str, timeout: float =
 
 def visit(page: Path, *, width: int = 1400, height: int = 1000, load_all_images: bool = True,
           full_page: bool = False, binary: str | None = None, query: str = "",
-          until: str | None = None, timeout: float = 60.0) -> PageVisit:
+          until: str | None = None, timeout: float = 60.0, evaluate: str | None = None) -> PageVisit:
     """Open ``page`` (a local HTML file) in headless Chromium and look at it.
 
     Returns the console errors, uncaught exceptions and failed loads (``errors``), the number
@@ -174,6 +175,8 @@ def visit(page: Path, *, width: int = 1400, height: int = 1000, load_all_images:
     ``load_all_images``. ``query`` is appended to the page's URL (``?q=...``); ``until`` is a
     JavaScript expression polled after the load event until it is true (a search that fills
     the page from a script), for at most ``timeout`` seconds; its last value is ``out.until``.
+    ``value``: what the JavaScript expression ``evaluate`` returns (a JSON text, decoded),
+    evaluated after the images.
     """
     binary = binary or find_chromium()
     if binary is None:
@@ -199,6 +202,8 @@ def visit(page: Path, *, width: int = 1400, height: int = 1000, load_all_images:
             images = _evaluate(browser, session, _ALL_IMAGES)
             out.images, out.broken = images["total"], images["broken"]
             _evaluate(browser, session, _PAINTED)  # the decoded images on screen, even under load
+        if evaluate:
+            out.value = _evaluate(browser, session, evaluate)
         out.screenshot = base64.b64decode(browser.send("Page.captureScreenshot", {"format": "png"},
                                                        session)["data"])
         if full_page:
