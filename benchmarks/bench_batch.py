@@ -23,8 +23,8 @@ from pathlib import Path
 
 import pymeshlab
 
-from nm_filters.batch import run_batch
-from nm_filters.pipeline_files import load_pipeline
+from nm_filters.pipelines.batch import run_batch
+from nm_filters.pipelines.pipeline_files import load_pipeline
 
 
 def make_meshes(folder: Path, count: int) -> list[Path]:

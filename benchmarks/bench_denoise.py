@@ -17,7 +17,7 @@ import math
 import pymeshlab
 
 import nm_filters
-from nm_filters import metrics
+from nm_filters.evaluation import metrics
 
 from common import best_of, torus
 

@@ -8,7 +8,7 @@ Meshes: ``create_sphere(subdiv=6)`` (81 920 faces) and ``create_sphere(subdiv=7)
 faces); the noisy copy is ``apply_coord_noise_gaussian(sigma=0.3, seed=0)``. Timed on the
 same pair in one run:
 
-* ``vertex→surface``: :func:`nm_filters.metrics.vertex_distances` (noisy vertices to the
+* ``vertex→surface``: :func:`nm_filters.evaluation.metrics.vertex_distances` (noisy vertices to the
   clean surface, exact), and pymeshlab's ``get_hausdorff_distance`` on the same pair with
   vertex sampling (``samplevert=True``, every vertex, ``maxdist`` 100 %): the ratio is
   ours / pymeshlab's; the mean distances of both are printed to show they agree;
@@ -25,7 +25,7 @@ import time
 import pymeshlab
 
 import nm_filters
-from nm_filters import metrics
+from nm_filters.evaluation import metrics
 
 DENOISERS = ("apply_coord_denoise_bilateral_normal", "apply_coord_denoise_guided_normal",
              "apply_coord_denoise_feature_preserving", "apply_coord_laplacian_smoothing",

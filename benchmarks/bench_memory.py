@@ -50,9 +50,9 @@ import numpy as np
 import pymeshlab
 
 import nm_filters
-from nm_filters.batch import MANIFEST, run_batch
-from nm_filters.pipeline import Pipeline, Step
-from nm_filters.workers import Limits, resident_bytes
+from nm_filters.pipelines.batch import MANIFEST, run_batch
+from nm_filters.pipelines.pipeline import Pipeline, Step
+from nm_filters.pipelines.workers import Limits, resident_bytes
 from probe_leaks import rss_mb
 
 MB = 2 ** 20

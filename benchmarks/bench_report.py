@@ -23,9 +23,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from browser import find_chromium, visit  # noqa: E402
-from nm_filters.batch import run_batch  # noqa: E402
-from nm_filters.pipeline import Pipeline, Step  # noqa: E402
-from nm_filters.report import run_page  # noqa: E402
+from nm_filters.pipelines.batch import run_batch
+from nm_filters.pipelines.pipeline import Pipeline, Step
+from nm_filters.evaluation.report import run_page
 
 VARIANTS = {
     **{f"gauss{k}": [Step("apply_coord_noise_gaussian", {"sigma": round(0.1 * k, 1)})] for k in range(1, 5)},

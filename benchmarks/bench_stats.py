@@ -23,8 +23,8 @@ import numpy as np
 import pymeshlab
 
 import nm_filters
-from nm_filters.render import render_mesh
-from nm_filters.stats import fit_sample, noise_shifts
+from nm_filters.evaluation.render import render_mesh
+from nm_filters.evaluation.stats import fit_sample, noise_shifts
 
 
 def timed(function):

@@ -21,7 +21,7 @@ from pathlib import Path
 import pymeshlab
 
 import nm_filters
-from nm_filters import metrics
+from nm_filters.evaluation import metrics
 
 SHARED = Path(os.environ.get("NM_SHARED_DATA", Path(__file__).resolve().parents[2] / "shared" / "data")) / "meshes"
 MESHES = {"block": SHARED / "block.obj", "fandisk": SHARED / "fandisk.obj", "trim-star": SHARED / "trim-star.obj",

@@ -20,7 +20,7 @@ import numpy as np
 import pymeshlab
 
 import nm_filters
-from nm_filters.render import best_view, label_colors, render_meshes, view_rotation
+from nm_filters.evaluation.render import best_view, label_colors, render_meshes, view_rotation
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from generate_filters import CATEGORY_TITLES  # noqa: E402

@@ -21,9 +21,8 @@ import pymeshlab
 import nm_filters
 from nm_filters import meshset
 from nm_filters.kernels.distances import boundary_edges
-from nm_filters.render import (label_colors, plot_cluster_probability, plot_shift_histograms, render_meshes,
-                               view_rotation)
-from nm_filters.stats import compare_noise
+from nm_filters.evaluation.render import label_colors, plot_cluster_probability, plot_shift_histograms, render_meshes, view_rotation
+from nm_filters.evaluation.stats import compare_noise
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNNY = Path(nm_filters.sample_mesh("bunny"))
@@ -153,7 +152,7 @@ def virtual_scan(out: Path) -> None:
     from matplotlib import colormaps
     from nm_filters.kernels.scan_camera import project
     from nm_filters.kernels.sensor_camera import camera_frame, to_camera
-    from nm_filters.render import _figure_class, _save, rasterize
+    from nm_filters.evaluation.render import _figure_class, _save, rasterize
     scan = {"model": "kinect_v1", "view_count": 6, "seed": 6}
     ranges = noisy(BUNNY, "generate_virtual_scan", output="range_meshes", **scan)
     info = nm_filters.history(ranges)[0]["info"]
@@ -205,7 +204,7 @@ def virtual_scan(out: Path) -> None:
         if image is not None:
             ax.imshow(image, interpolation="nearest")
             continue
-        from nm_filters.render import view_rotation
+        from nm_filters.evaluation.render import view_rotation
         rotation = view_rotation(look["azimuth"], look["elevation"])
         middle = (frame.max(0) + frame.min(0)) / 2
         flat = (P - middle) @ rotation.T

@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 
 import nm_filters
-from nm_filters import metrics, records
+from nm_filters.evaluation import metrics
+from nm_filters import records
 from nm_filters.evaluation.probe import parse_call
 from nm_filters.errors import NMFilterError
 from nm_filters.kernels.geometry import mean_edge_length

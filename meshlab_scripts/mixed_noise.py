@@ -9,7 +9,7 @@ unreferenced vertices and null faces are removed at the end.
 
 import sys
 
-from nm_filters.pipeline import Pipeline, Step
+from nm_filters.pipelines.pipeline import Pipeline, Step
 
 NODE = [
     Step("apply_coord_noise_gaussian", {"sigma": 0.15}),
@@ -30,5 +30,5 @@ PIPELINE = Pipeline(
 )
 
 if __name__ == "__main__":
-    from nm_filters.batch import script_main
+    from nm_filters.pipelines.batch import script_main
     sys.exit(script_main(PIPELINE))

@@ -11,7 +11,7 @@ shape 1 with scale ∈ {0.1, 0.2, 0.3}. Outputs: ``<model>_exponential_rate4.ply
 
 import sys
 
-from nm_filters.pipeline import Pipeline, Step
+from nm_filters.pipelines.pipeline import Pipeline, Step
 
 ALONG_NORMAL = {"direction": "normal", "unit": "mean_edge"}
 
@@ -33,5 +33,5 @@ PIPELINE = Pipeline(
 )
 
 if __name__ == "__main__":
-    from nm_filters.batch import script_main
+    from nm_filters.pipelines.batch import script_main
     sys.exit(script_main(PIPELINE))

@@ -11,7 +11,7 @@ measured on the remeshed mesh.
 
 import sys
 
-from nm_filters.pipeline import Pipeline, Step, percent
+from nm_filters.pipelines.pipeline import Pipeline, Step, percent
 
 CLEANUP = [
     Step("meshing_remove_duplicate_vertices"),
@@ -39,5 +39,5 @@ PIPELINE = Pipeline(
 )
 
 if __name__ == "__main__":
-    from nm_filters.batch import script_main
+    from nm_filters.pipelines.batch import script_main
     sys.exit(script_main(PIPELINE))

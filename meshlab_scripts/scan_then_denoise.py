@@ -14,7 +14,7 @@ clean one.
 
 import sys
 
-from nm_filters.pipeline import Pipeline, Step
+from nm_filters.pipelines.pipeline import Pipeline, Step
 
 SCAN = [Step("generate_virtual_scan", {"model": "kinect_v1", "view_count": 6, "output": "mesh"})]
 DENOISERS = ("bilateral_normal", "guided_normal", "feature_preserving")
@@ -28,5 +28,5 @@ PIPELINE = Pipeline(
 )
 
 if __name__ == "__main__":
-    from nm_filters.batch import script_main
+    from nm_filters.pipelines.batch import script_main
     sys.exit(script_main(PIPELINE))

@@ -10,7 +10,7 @@ defaults apart from the strategy; unreferenced vertices are removed afterwards.
 
 import sys
 
-from nm_filters.pipeline import Pipeline, Step
+from nm_filters.pipelines.pipeline import Pipeline, Step
 
 TIDY = [Step("meshing_remove_unreferenced_vertices")]
 
@@ -30,5 +30,5 @@ PIPELINE = Pipeline(
 )
 
 if __name__ == "__main__":
-    from nm_filters.batch import script_main
+    from nm_filters.pipelines.batch import script_main
     sys.exit(script_main(PIPELINE))

@@ -17,7 +17,7 @@ signed distance to the clean surface (``scan_clean_point``, ``scan_face``,
 
 import sys
 
-from nm_filters.pipeline import Pipeline, Step
+from nm_filters.pipelines.pipeline import Pipeline, Step
 
 MODELS = ("kinect_v1", "kinect_v2", "structured_light", "redwood", "tof")
 VIEW_COUNTS = (3, 6)
@@ -37,5 +37,5 @@ PIPELINE = Pipeline(
 )
 
 if __name__ == "__main__":
-    from nm_filters.batch import script_main
+    from nm_filters.pipelines.batch import script_main
     sys.exit(script_main(PIPELINE))

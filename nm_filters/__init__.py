@@ -14,15 +14,23 @@ Examples
 'apply_coord_noise_gaussian'
 """
 
+from pathlib import Path as _Path
+
 from ._version import __version__
 from .errors import MeshError, NMFilterError, NMFilterWarning, ParameterError, UnknownFilterError
 from .loading import MeshFileError, load
-from .outputs import save
+from .pipelines.outputs import save
 from .records import ground_truth, history
 from .records import write_attributes as write_ground_truth_attributes
 from .registry import apply_filter, filter_info, get_spec, install, is_nm_filter, list_filters, uninstall
 from .samples import sample_mesh
 from .severity import corrupt
+
+# The modules that moved into nm_filters.pipelines and nm_filters.evaluation keep their old
+# import paths (``from nm_filters.pipeline import Pipeline`` in a user's pipeline script):
+# the folder _moved/ holds one alias module per old name and is searched for submodules too.
+__path__.append(str(_Path(__file__).with_name("_moved")))
+_MOVED = frozenset(p.stem for p in _Path(__path__[-1]).glob("*.py"))
 
 _API = [
     "__version__", "apply_filter", "filter_info", "install", "uninstall", "list_filters", "ground_truth",
@@ -39,6 +47,10 @@ def __getattr__(name: str):
         return get_spec(name).function
     if name in globals():  # a subpackage the filter lookup has just imported
         return globals()[name]
+    if name in _MOVED:  # ``nm_filters.benchmark.run`` after a plain ``import nm_filters``
+        import importlib
+
+        return importlib.import_module(f"{__name__}.{name}")
     raise AttributeError(f"module 'nm_filters' has no attribute {name!r}")
 
 

@@ -9,7 +9,7 @@ import pymeshlab
 from ._version import __version__ as __version__
 from .errors import MeshError as MeshError, NMFilterError as NMFilterError, NMFilterWarning as NMFilterWarning, ParameterError as ParameterError, UnknownFilterError as UnknownFilterError
 from .loading import MeshFileError as MeshFileError, load as load
-from .outputs import save as save
+from .pipelines.outputs import save as save
 from .records import ground_truth as ground_truth, history as history
 from .records import write_attributes as write_ground_truth_attributes
 from .registry import apply_filter as apply_filter, filter_info as filter_info, get_spec as get_spec, install as install, is_nm_filter as is_nm_filter, list_filters as list_filters, uninstall as uninstall

@@ -138,7 +138,7 @@ def check_parameters(filter_name: str, params: dict, ms=None) -> None:
     filter_name : str
         A pymeshlab filter (its current name).
     params : dict
-        The keyword arguments for ``MeshSet.apply_filter``; :class:`nm_filters.pipeline.Percent`
+        The keyword arguments for ``MeshSet.apply_filter``; :class:`nm_filters.pipelines.pipeline.Percent`
         and ``Absolute`` are taken as pymeshlab's ``PercentageValue`` and ``PureValue``.
     ms : pymeshlab.MeshSet, optional
         When given, mesh-id parameters must name one of its meshes.

@@ -58,7 +58,7 @@ NOISE_ROLES = ("noise", "removal")
 #: The further outputs of a filter. A ``generator`` adds meshes to the MeshSet (pymeshlab's
 #: ``generate_*`` convention) and returns their ids, in order, under this key of the facts it
 #: returns (the last is current afterwards). Each of them gets the history record, whose
-#: ``info`` keeps the list; :func:`nm_filters.outputs.further_outputs` saves the others
+#: ``info`` keeps the list; :func:`nm_filters.pipelines.outputs.further_outputs` saves the others
 #: beside the current one.
 GENERATED_MESHES = "generated_meshes"
 
@@ -293,7 +293,7 @@ class FilterSpec:
     role: str = ""
     levels: dict | None = None
     function: Callable | None = field(default=None, repr=False)
-    #: the filter written against a target (:mod:`nm_filters.targets`), which ``impl`` runs on
+    #: the filter written against a target (:mod:`nm_filters.filters._targets`), which ``impl`` runs on
     #: the MeshSet and :mod:`nm_filters.arrays` on plain arrays; None for MeshSet-only filters
     core: Callable | None = field(default=None, repr=False)
 
@@ -440,7 +440,7 @@ def register(name: str, *, category: str, role: str, params: Iterable[Param],
         Cross-parameter checks ``check(values) -> None | (parameter, message)``.
     core : callable, optional
         The same filter written against a target (``core(target, **call)``), of which
-        ``impl`` is the MeshSet run (:func:`nm_filters.targets.register_on_target` makes both);
+        ``impl`` is the MeshSet run (:func:`nm_filters.filters._targets.register_on_target` makes both);
         :mod:`nm_filters.arrays` runs it on arrays.
 
     Returns
@@ -542,7 +542,8 @@ def _load_filters() -> dict[str, FilterSpec]:
     if not _loaded:
         package = importlib.import_module(FILTER_PACKAGE)
         for module in sorted(m.name for m in pkgutil.iter_modules(package.__path__)):
-            importlib.import_module(f"{FILTER_PACKAGE}.{module}")
+            if not module.startswith("_"):   # the filters' helpers (_units, _targets, ...)
+                importlib.import_module(f"{FILTER_PACKAGE}.{module}")
         _loaded = True
     return _FILTERS
 

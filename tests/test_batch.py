@@ -17,15 +17,16 @@ import pytest
 from scipy import stats
 
 from helpers import load, shared_file
-from nm_filters import batch, meshset, workers
-from nm_filters.batch import MANIFEST, find_inputs, read_manifest, run_batch
+from nm_filters.pipelines import batch, workers
+from nm_filters import meshset
+from nm_filters.pipelines.batch import MANIFEST, find_inputs, read_manifest, run_batch
 from nm_filters.cli import main
 from nm_filters.errors import NMFilterError, ParameterError
 from nm_filters.kernels.geometry import mean_edge_length
 from nm_filters.kernels.shifts import vertex_shifts
-from nm_filters.outputs import file_sha256
-from nm_filters.pipeline import Pipeline, Step, percent
-from nm_filters.workers import Limits
+from nm_filters.pipelines.outputs import file_sha256
+from nm_filters.pipelines.pipeline import Pipeline, Step, percent
+from nm_filters.pipelines.workers import Limits
 from test_pipeline import pristine_pymeshlab  # noqa: F401  (autouse: undo pymeshlab's remembered values)
 
 # nm and pymeshlab steps, a pymeshlab random filter, a removal: everything seeds touch
@@ -106,7 +107,7 @@ def test_an_output_does_not_depend_on_the_other_inputs(inputs, tmp_path):
 
 KILLED_RUN = """
 import os, sys
-import nm_filters.batch as batch
+import nm_filters.pipelines.batch as batch
 from nm_filters.cli import main
 calls = []
 original = batch._append_row
@@ -448,7 +449,7 @@ def test_a_textured_input_keeps_its_texture_and_the_rows_own_it(tmp_path):
     save_current_mesh does, and each row that refers to it owns it (and the OBJ's .mtl): the
     manifest has their hashes, so a resume checks them and redoes the rows when one is lost."""
     from nm_filters import sample_mesh
-    from nm_filters.report import run_page
+    from nm_filters.evaluation.report import run_page
     textured = Path(sample_mesh("bunny10k"))
     pipeline = Pipeline({"a": [Step("apply_coord_noise_gaussian", {"sigma": 0.1})],
                          "b": [Step("apply_coord_noise_laplace", {"scale": 0.1})]}, seed=0)

@@ -10,11 +10,11 @@ from pathlib import Path
 import pymeshlab
 import pytest
 
-from nm_filters.batch import MANIFEST, run_batch
-from nm_filters.batch_options import add_limit_arguments, limits_from_args
+from nm_filters.pipelines.batch import MANIFEST, run_batch
+from nm_filters.pipelines.batch_options import add_limit_arguments, limits_from_args
 from nm_filters.errors import NMFilterError, ParameterError
-from nm_filters.pipeline import Pipeline, Step
-from nm_filters.workers import Limits, lost_error
+from nm_filters.pipelines.pipeline import Pipeline, Step
+from nm_filters.pipelines.workers import Limits, lost_error
 
 NOISE = Pipeline({"g": [Step("apply_coord_noise_gaussian", {"sigma": 0.3})]}, seed=5, name="noise")
 
@@ -60,7 +60,7 @@ def _contend(folder: str, barrier, results) -> None:
     nobody else holds it (an exclusive marker file), then let go."""
     import os
     import time
-    from nm_filters.batch import run_lock
+    from nm_filters.pipelines.batch import run_lock
     from nm_filters.errors import NMFilterError
     barrier.wait()
     try:
@@ -101,7 +101,7 @@ def test_runs_starting_at_once_over_a_dead_runs_lock_never_hold_it_together(tmp_
 
 
 def test_the_lock_file_is_never_followed_out_of_the_folder(tmp_path):
-    from nm_filters.batch import run_lock
+    from nm_filters.pipelines.batch import run_lock
     outside = tmp_path / "outside.txt"
     outside.write_text("mine\n")
     (tmp_path / "out").mkdir()
@@ -132,8 +132,8 @@ def test_links_at_the_temporary_names_are_removed_not_written_through(tmp_path):
     import os
 
     import nm_filters
-    from nm_filters.batch import _write_manifest
-    from nm_filters.outputs import save_result
+    from nm_filters.pipelines.batch import _write_manifest
+    from nm_filters.pipelines.outputs import save_result
     outside = tmp_path / "outside"
     outside.mkdir()
     (outside / "file").write_text("mine\n")
@@ -307,7 +307,7 @@ def _crash(*args, **kwargs):
 
 @pytest.mark.parametrize("command, target", [
     (["corrupt", "apply_coord_noise_gaussian", "2", "{ball}", "{out}/o.ply"], "nm_filters.commands.corrupt:corrupt"),
-    (["render", "{ball}", "--output", "{out}/o.png"], "nm_filters.render:render_meshes"),
+    (["render", "{ball}", "--output", "{out}/o.png"], "nm_filters.evaluation.render:render_meshes"),
     (["probe", "{ball}", "--output", "{out}", "--quiet"], "nm_filters.commands.probe:probe"),
 ])
 def test_a_crash_in_corrupt_render_or_probe_is_one_line_and_exit_1(inputs, tmp_path, capsys, monkeypatch,
@@ -396,7 +396,7 @@ def test_a_manifest_that_cannot_be_written_is_in_the_summary_and_leaves_nothing_
                                                                                           monkeypatch):
     import errno
 
-    from nm_filters import batch
+    from nm_filters.pipelines import batch
     real = batch.open_new
 
     def full(path, *args, **kwargs):

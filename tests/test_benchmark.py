@@ -15,13 +15,13 @@ import pymeshlab
 import pytest
 
 from browser import find_chromium, visit
-from nm_filters.batch import run_batch
-from nm_filters.benchmark import read_results, run
+from nm_filters.pipelines.batch import run_batch
+from nm_filters.evaluation.benchmark import read_results, run
 from nm_filters.cli import main
 from nm_filters.errors import NMFilterError
-from nm_filters.mce import corruption_errors, mean_errors
-from nm_filters.pipeline import Pipeline, Step
-from nm_filters.report import run_page
+from nm_filters.evaluation.mce import corruption_errors, mean_errors
+from nm_filters.pipelines.pipeline import Pipeline, Step
+from nm_filters.evaluation.report import run_page
 
 GAUSS, HOLES = "apply_coord_noise_gaussian", "meshing_remove_random_faces"
 LAPLACE = "apply_coord_laplacian_smoothing:stepsmoothnum=2"
@@ -237,7 +237,7 @@ def test_a_dask_cluster_gives_the_same_results_as_one_job(bench, tmp_path):
 
 
 def test_each_filter_method_is_warmed_up_once_per_worker_untimed(monkeypatch):
-    import nm_filters.benchmark as bench_module
+    import nm_filters.evaluation.benchmark as bench_module
     calls = []
     monkeypatch.setattr(bench_module, "_WARMED_UP", set())
     monkeypatch.setattr(bench_module, "_apply_method", lambda ms, method, key, defaults: calls.append(
@@ -337,7 +337,7 @@ def test_command_line_exit_status(bench, tmp_path, capsys):
 
 
 def test_run_report_cards_say_remeshed_where_faces_were_replaced_not_removed(tmp_path):
-    from nm_filters.pipeline import percent
+    from nm_filters.pipelines.pipeline import percent
     folder = tmp_path / "in"
     folder.mkdir()
     ms = pymeshlab.MeshSet()

@@ -13,7 +13,7 @@ import pytest
 
 import nm_filters
 from nm_filters.cli import main
-from nm_filters.outputs import file_sha256
+from nm_filters.pipelines.outputs import file_sha256
 
 from helpers import SAMPLE_MESHES, load
 
@@ -180,7 +180,7 @@ def test_apply_compress_writes_the_same_ground_truth_smaller(tmp_path):
 
 
 def test_outputs_are_fsynced_together_before_any_rename_and_the_folder_after(tmp_path, monkeypatch):
-    from nm_filters import outputs
+    from nm_filters.pipelines import outputs
     events = []
     real_fsync, real_replace = outputs.os.fsync, outputs.os.replace
 
@@ -209,7 +209,7 @@ def test_outputs_are_fsynced_together_before_any_rename_and_the_folder_after(tmp
 
 
 def test_a_sidecar_that_cannot_be_written_leaves_no_output_at_all(tmp_path):
-    from nm_filters import outputs
+    from nm_filters.pipelines import outputs
     ms = load(SAMPLE_MESHES / "bunny10k_textured.obj")
     nm_filters.apply_coord_noise_gaussian(ms, seed=1)
     with pytest.raises(nm_filters.NMFilterError, match="NaN or infinity"):

@@ -19,7 +19,7 @@ from nm_filters import meshset, records
 from nm_filters.background import in_background
 from nm_filters.errors import MeshError
 from nm_filters.randomness import child_seed, resolve_seed
-from nm_filters.units import resolve_unit, resolve_unit_in_background
+from nm_filters.filters._units import resolve_unit, resolve_unit_in_background
 
 from helpers import SAMPLE_MESHES, load, sphere
 

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from helpers import load
-from nm_filters.batch import read_manifest
+from nm_filters.pipelines.batch import read_manifest
 from nm_filters.cli import main
-from nm_filters.demo import DEMO_PIPELINES, LIGHT_FACES, noise_panels, run_demo
-from nm_filters.pipeline_files import load_pipeline
+from nm_filters.pipelines.demo import DEMO_PIPELINES, LIGHT_FACES, noise_panels, run_demo
+from nm_filters.pipelines.pipeline_files import load_pipeline
 
 pytestmark = pytest.mark.slow  # one demo run with pictures, about 20 s, shared by the module
 

@@ -7,7 +7,7 @@ import pymeshlab
 import pytest
 
 import nm_filters
-from nm_filters import metrics
+from nm_filters.evaluation import metrics
 from nm_filters.errors import MeshError
 from nm_filters.kernels import denoise as kd
 

@@ -5,7 +5,7 @@ Each document runs in its own fresh temporary folder, its blocks in order: the `
 blocks as one session (one namespace), each line of a ``bash`` block as a command, and an
 ``xml`` block whose first line is ``<!-- save as NAME -->`` is written to NAME. An
 ``nm-filters ...`` (``nm-meshlabserver ...``) command runs in this process through
-:func:`nm_filters.cli.main` (:func:`nm_filters.meshlabserver.main`; the console scripts call the
+:func:`nm_filters.cli.main` (:func:`nm_filters.pipelines.meshlabserver.main`; the console scripts call the
 same functions) and must exit with 0. Installation lines and the
 commands other tests run already are not repeated here, each for the reason in
 :data:`NOT_RUN_HERE`.
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from nm_filters import meshlabserver
+from nm_filters.pipelines import meshlabserver
 from nm_filters.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -99,7 +99,7 @@ def test_the_quickstart_hole_is_one_hole(tmp_path, monkeypatch):
     """``# one hole`` makes one hole: the mesh stays one face-connected piece with one
     boundary loop (bunny is closed), and the ground truth saved beside it says so."""
     import numpy as np
-    from nm_filters.metrics import hole_count
+    from nm_filters.evaluation.metrics import hole_count
     monkeypatch.chdir(tmp_path)
     session: dict = {"__name__": "__doc_session__"}
     first = next(code for lang, code in code_blocks((ROOT / "docs/quickstart.md").read_text(encoding="utf-8"))
@@ -119,7 +119,7 @@ def test_the_gallery_topology_figure_shows_what_its_caption_says():
     farther than the merged one (the difference the picture shows)."""
     import sys
     import numpy as np
-    from nm_filters.metrics import hole_count
+    from nm_filters.evaluation.metrics import hole_count
     sys.path.insert(0, str(ROOT / "docs"))
     try:
         import make_gallery as gallery

@@ -16,7 +16,7 @@ import pytest
 import nm_filters
 from nm_filters import records
 from nm_filters.errors import MeshError
-from nm_filters.outputs import save_result, sidecar_path
+from nm_filters.pipelines.outputs import save_result, sidecar_path
 
 from helpers import coords, sphere
 
@@ -45,7 +45,7 @@ nm_filters.apply_filter(ms, "meshing_close_holes", maxholesize=30)
 ms.apply_coord_laplacian_smoothing(stepsmoothnum=1)
 nm_filters.corrupt(ms, "meshing_remove_vertex_cluster", 2, seed=3)
 nm_filters.history(ms); nm_filters.ground_truth(ms); nm_filters.write_ground_truth_attributes(ms)
-from nm_filters.outputs import save_result
+from nm_filters.pipelines.outputs import save_result
 save_result(ms, os.path.join(tempfile.mkdtemp(), "out.ply"))
 print(same(snapshot(), before), len(before["MeshSet"]) > 100)
 """

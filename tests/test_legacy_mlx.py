@@ -1,4 +1,4 @@
-""".mlx scripts of MeshLab 1.2–2016.12 (nm_filters.legacy_filters): every mapped old filter runs
+""".mlx scripts of MeshLab 1.2–2016.12 (nm_filters.pipelines.legacy_filters): every mapped old filter runs
 on a shipped or built mesh with the EFFECT the old filter had, the table holds only filters and
 parameters pymeshlab has, and bad old scripts are refused in one line.
 """
@@ -14,9 +14,9 @@ import pymeshlab
 import pytest
 
 from nm_filters.errors import NMFilterError, ParameterError, UnknownFilterError
-from nm_filters.legacy_filters import LegacyFilterWarning, legacy_filters
-from nm_filters.mlx import load_mlx, python_filter_name
-from nm_filters.pipeline_files import load_pipeline
+from nm_filters.pipelines.legacy_filters import LegacyFilterWarning, legacy_filters
+from nm_filters.pipelines.mlx import load_mlx, python_filter_name
+from nm_filters.pipelines.pipeline_files import load_pipeline
 from nm_filters.pymeshlab_params import declared_parameters
 from nm_filters.registry import pymeshlab_filter_names
 

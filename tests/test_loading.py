@@ -274,8 +274,8 @@ def test_cli_apply_refuses_every_crasher_in_one_line(tmp_path):
 
 
 def test_batch_task_loading_refuses_the_file_as_a_failed_row(tmp_path):
-    from nm_filters.batch import run_batch
-    from nm_filters.pipeline import Pipeline, Step
+    from nm_filters.pipelines.batch import run_batch
+    from nm_filters.pipelines.pipeline import Pipeline, Step
     inputs = tmp_path / "in"
     inputs.mkdir()
     write(inputs, "segv.obj", CRASHERS["segv.obj"])

@@ -1,4 +1,4 @@
-"""nm-meshlabserver: meshlabserver's command line on pymeshlab (nm_filters.meshlabserver), and the
+"""nm-meshlabserver: meshlabserver's command line on pymeshlab (nm_filters.pipelines.meshlabserver), and the
 batch loop of docs/meshlabserver.md run verbatim by bash."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from nm_filters.cli import main as nm_filters_main
-from nm_filters.meshlabserver import FLAGS, MASK_ATTRIBUTES, main, parse_command_line
+from nm_filters.pipelines.meshlabserver import FLAGS, MASK_ATTRIBUTES, main, parse_command_line
 
 from helpers import SAMPLE_MESHES, load
 
@@ -45,7 +45,7 @@ def ply_header(path) -> str:
 
 def test_console_script_is_declared():
     scripts = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["scripts"]
-    assert scripts["nm-meshlabserver"] == "nm_filters.meshlabserver:main"
+    assert scripts["nm-meshlabserver"] == "nm_filters.pipelines.meshlabserver:main"
 
 
 @pytest.mark.parametrize("argv, flag", [
@@ -168,7 +168,7 @@ def test_the_batch_loop_of_the_docs_runs_verbatim_in_bash(tmp_path):
     (tmp_path / "clean.mlx").write_text(doc_file("clean.mlx"))
     shim = tmp_path / "bin" / "nm-meshlabserver"   # the console script of this tree
     shim.parent.mkdir()
-    shim.write_text(f'#!/bin/sh\nexec "{sys.executable}" -m nm_filters.meshlabserver "$@"\n')
+    shim.write_text(f'#!/bin/sh\nexec "{sys.executable}" -m nm_filters.pipelines.meshlabserver "$@"\n')
     shim.chmod(0o755)
     env = dict(os.environ, PATH=f"{shim.parent}{os.pathsep}{os.environ['PATH']}",
                PYTHONPATH=os.pathsep.join([str(ROOT)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))

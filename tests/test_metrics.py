@@ -13,7 +13,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import nm_filters
-from nm_filters import metrics
+from nm_filters.evaluation import metrics
 from nm_filters.cli import main as cli_main
 from nm_filters.kernels import distances as kdist
 

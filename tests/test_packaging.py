@@ -70,7 +70,7 @@ def test_the_installed_wheel_ships_the_scripts_inside_nm_filters_and_finds_them(
     ms = pymeshlab.MeshSet()
     ms.create_sphere(subdiv=2)
     ms.save_current_mesh(str(work / "in" / "ball.ply"))
-    where = subprocess.run([str(python), "-c", "import nm_filters, nm_filters.pipeline_files as p; "
+    where = subprocess.run([str(python), "-c", "import nm_filters, nm_filters.pipelines.pipeline_files as p; "
                             "print(nm_filters.__file__); print(p.SCRIPTS_DIR)"],
                            check=True, capture_output=True, text=True, env=env, cwd=work).stdout.split()
     site = str(venv / "lib")

@@ -14,9 +14,9 @@ import pytest
 from helpers import SAMPLE_MESHES, coords, sphere
 from nm_filters.errors import NMFilterError, ParameterError, UnknownFilterError
 from nm_filters.kernels.geometry import bbox_diagonal, mean_edge_length
-from nm_filters.mlx import load_mlx, python_filter_name, save_mlx
-from nm_filters.pipeline import Absolute, Percent, Pipeline, Step, absolute, percent, pymeshlab_defaults
-from nm_filters.pipeline_files import SCRIPTS_DIR, load_pipeline
+from nm_filters.pipelines.mlx import load_mlx, python_filter_name, save_mlx
+from nm_filters.pipelines.pipeline import Absolute, Percent, Pipeline, Step, absolute, percent, pymeshlab_defaults
+from nm_filters.pipelines.pipeline_files import SCRIPTS_DIR, load_pipeline
 from nm_filters.randomness import child_seed
 
 REMEMBERING = ("meshing_isotropic_explicit_remeshing", "meshing_decimation_quadric_edge_collapse")  # pymeshlab reuses their last values

@@ -23,8 +23,8 @@ import pytest
 from helpers import sphere
 from nm_filters import pristine_defaults
 from nm_filters.errors import NMFilterError
-from nm_filters.mlx import save_mlx
-from nm_filters.pipeline import Pipeline, Step, percent, pymeshlab_defaults
+from nm_filters.pipelines.mlx import save_mlx
+from nm_filters.pipelines.pipeline import Pipeline, Step, percent, pymeshlab_defaults
 from nm_filters.pymeshlab_params import plain
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -158,7 +158,7 @@ def test_apply_filter_and_its_history_do_not_change_when_pymeshlab_lies(liar):
 
 
 def test_the_defaults_the_benchmark_and_batches_hand_out_do_not_change_when_pymeshlab_lies(liar):
-    code = ("import json; from nm_filters.pipeline import pymeshlab_defaults; "
+    code = ("import json; from nm_filters.pipelines.pipeline import pymeshlab_defaults; "
             f"print(json.dumps(pymeshlab_defaults(['{REMESH}', 'meshing_decimation_quadric_edge_collapse', "
             "'apply_coord_laplacian_smoothing']), sort_keys=True))")
     honest, lied = (json.loads(_python(["-c", code], lie_dir=d)) for d in (None, liar))

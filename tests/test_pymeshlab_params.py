@@ -20,7 +20,7 @@ import pytest
 import nm_filters
 from nm_filters import pymeshlab_params
 from nm_filters.errors import ParameterError
-from nm_filters.pipeline import Pipeline, Step, percent
+from nm_filters.pipelines.pipeline import Pipeline, Step, percent
 from nm_filters.pymeshlab_params import RenamedFilterWarning, check_parameters, declared_parameters
 
 from helpers import SAMPLE_MESHES, sphere
@@ -104,7 +104,7 @@ def test_a_nan_percentage_is_refused_by_pipeline_validate_and_never_reaches_a_si
 
 
 def test_a_sidecar_is_strict_json(tmp_path):
-    from nm_filters.outputs import write_json
+    from nm_filters.pipelines.outputs import write_json
     with pytest.raises(nm_filters.NMFilterError, match="NaN or infinity"):
         write_json(tmp_path / "x.json", {"value": float("nan")})
     assert not (tmp_path / "x.json").exists()
@@ -126,7 +126,7 @@ def test_history_records_pymeshlab_steps_and_sidecars_carry_them(tmp_path):
     diagonal = ms.current_mesh().bounding_box().diagonal()
     assert remesh["info"]["resolved"]["targetlen"] == pytest.approx(0.04 * diagonal, rel=0.05)
     assert set(remesh["info"]["resolved"]) == set(declared_parameters("meshing_isotropic_explicit_remeshing"))
-    from nm_filters.outputs import save_result, sidecar_path
+    from nm_filters.pipelines.outputs import save_result, sidecar_path
     save_result(ms, tmp_path / "out.ply")
     sidecar = json.loads(sidecar_path(tmp_path / "out.ply").read_text())
     assert [s["filter"] for s in sidecar["steps"]] == [s["filter"] for s in steps]

@@ -11,9 +11,8 @@ import nm_filters
 from nm_filters import meshset
 from nm_filters.cli import main as cli_main
 from nm_filters.errors import MeshError, ParameterError
-from nm_filters.render import (BASE_COLOR, label_colors, plot_cluster_probability, plot_shift_histograms,
-                               rasterize, render_mesh, render_meshes)
-from nm_filters.stats import compare_noise
+from nm_filters.evaluation.render import BASE_COLOR, label_colors, plot_cluster_probability, plot_shift_histograms, rasterize, render_mesh, render_meshes
+from nm_filters.evaluation.stats import compare_noise
 
 from helpers import sphere
 
@@ -152,7 +151,7 @@ def test_render_meshes_grid_legend_caption_and_views(tmp_path):
     V, F = meshset.vertex_matrix(ms), meshset.face_matrix(ms)
     back = V[F].mean(1)[:, 2] < -0.5
     colours = label_colors(back)
-    views = [None, nm_filters.render.best_view(V, F, back), (0.0, 25.0)]
+    views = [None, nm_filters.evaluation.render.best_view(V, F, back), (0.0, 25.0)]
     out = render_meshes([ms] * 3, tmp_path / "g.png", titles=["a", "b", "c"], face_colors=[colours] * 3,
                         views=views, columns=2, legend=[("back", "red")], caption="three spheres",
                         width=120, height=100)

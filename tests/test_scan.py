@@ -331,7 +331,7 @@ def test_bad_input_is_refused_with_the_meshset_unchanged(params, parameter):
 # ---------------------------------------------------------------- scripts and batches
 
 def test_virtual_scan_script_reconstructs_from_n_views():
-    from nm_filters.pipeline_files import load_pipeline
+    from nm_filters.pipelines.pipeline_files import load_pipeline
     pipeline = load_pipeline("virtual_scan")
     pipeline.validate()
     assert len(pipeline.variants) == 10
@@ -345,7 +345,7 @@ def test_virtual_scan_script_reconstructs_from_n_views():
 
 
 def test_scan_then_denoise_script_denoises_the_reconstruction():
-    from nm_filters.pipeline_files import load_pipeline
+    from nm_filters.pipelines.pipeline_files import load_pipeline
     pipeline = load_pipeline("scan_then_denoise")
     pipeline.validate()
     assert set(pipeline.variants) == {"scan", "scan_bilateral_normal", "scan_guided_normal",
@@ -360,8 +360,8 @@ def test_scan_then_denoise_script_denoises_the_reconstruction():
 
 
 def test_a_batch_never_replaces_a_file_of_yours_at_a_range_mesh_name(tmp_path):
-    from nm_filters.batch import run_batch
-    from nm_filters.pipeline import Pipeline, Step
+    from nm_filters.pipelines.batch import run_batch
+    from nm_filters.pipelines.pipeline import Pipeline, Step
     sphere(3).save_current_mesh(str(tmp_path / "ball.ply"))
     pipeline = Pipeline({"range": [Step("generate_virtual_scan", {"view_count": 2, "resolution": 64,
                                                                   "output": "range_meshes"})]})
@@ -398,8 +398,8 @@ def test_apply_saves_each_range_mesh_and_refuses_before_writing_over_one(tmp_pat
 
 
 def test_a_batch_saves_each_range_mesh_as_its_own_output(tmp_path):
-    from nm_filters.batch import read_manifest, run_batch
-    from nm_filters.pipeline import Pipeline, Step
+    from nm_filters.pipelines.batch import read_manifest, run_batch
+    from nm_filters.pipelines.pipeline import Pipeline, Step
     ms = sphere(3)
     ms.save_current_mesh(str(tmp_path / "ball.ply"))
     pipeline = Pipeline({"range": [Step("generate_virtual_scan", {"view_count": 3, "resolution": 64,

@@ -26,7 +26,7 @@ pytest.importorskip("sphinx", reason="the docs extra is not installed (pip insta
 pytest.importorskip("sphinx_gallery", reason="the docs extra is not installed (pip install '.[docs]')")
 
 PUBLIC_API = ["apply_filter", "corrupt", "ground_truth", "history", "load", "install", "uninstall", "sample_mesh",
-              "benchmark.run", "pipeline.Pipeline", "pipeline.Step"]
+              "evaluation.benchmark.run", "pipelines.pipeline.Pipeline", "pipelines.pipeline.Step"]
 
 
 @pytest.fixture(scope="module")

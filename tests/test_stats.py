@@ -21,7 +21,7 @@ from nm_filters.kernels import histogram_distances as hd
 from nm_filters.kernels.node import DISTRIBUTIONS, sample
 from nm_filters.kernels.noise_fit import CANDIDATES, ImpulsiveLaw, parameter_names
 from nm_filters.kernels.shifts import surface_shifts
-from nm_filters.stats import compare_noise, fit_noise, fit_sample, noise_shifts
+from nm_filters.evaluation.stats import compare_noise, fit_noise, fit_sample, noise_shifts
 
 from helpers import load, shared_file, sphere
 

@@ -85,7 +85,7 @@ def test_no_import_cycle_in_the_package():
 
 
 def test_batch_does_not_import_the_command_line():
-    assert "nm_filters.cli" not in GRAPH["nm_filters.batch"]
+    assert "nm_filters.cli" not in GRAPH["nm_filters.pipelines.batch"]
 
 
 def test_kernels_never_import_pymeshlab_or_the_glue():
@@ -112,7 +112,7 @@ def test_import_is_light_and_filters_load_when_first_used():
 def test_the_command_line_imports_nothing_heavy_to_apply_node_noise(tmp_path):
     """Not scipy, nor the batch engine and its worker pool, nor importlib.metadata (the
     sidecar's versions are read from the METADATA files)."""
-    heavy = ("scipy", "numba", "nm_filters.batch", "nm_filters.workers", "nm_filters.pipeline_files",
+    heavy = ("scipy", "numba", "nm_filters.pipelines.batch", "nm_filters.pipelines.workers", "nm_filters.pipelines.pipeline_files",
              "multiprocessing", "importlib.metadata")
     code = ("import sys; from nm_filters.cli import main; "
             f"main(['apply', 'apply_coord_noise_gaussian', {str(BUNNY)!r}, {str(tmp_path / 'o.ply')!r}, "
@@ -189,9 +189,9 @@ def test_filter_modules_leave_the_meshset_to_the_glue_module():
     assert {name: found for name, found in uses.items() if found} == {}
 
 
-#: filter modules written against a target (nm_filters/targets.py): no MeshSet in them
+#: filter modules written against a target (nm_filters/filters/_targets.py): no MeshSet in them
 TARGET_MODULES = ["nm_filters.filters.node", "nm_filters.filters.topology", "nm_filters.filters.patch",
-                  "nm_filters.filters.sensor", "nm_filters.selection_pairs", "nm_filters.arrays",
+                  "nm_filters.filters.sensor", "nm_filters.filters._selection_pairs", "nm_filters.arrays",
                   "nm_filters.arrays._target"]
 
 

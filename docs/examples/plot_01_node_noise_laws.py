@@ -18,7 +18,7 @@ import pymeshlab
 from scipy import stats
 
 import nm_filters
-from nm_filters.render import render_meshes
+from nm_filters.evaluation.render import render_meshes
 
 out = Path(tempfile.mkdtemp())
 laws = {
@@ -43,9 +43,9 @@ plt.imshow(plt.imread(picture))
 plt.axis("off")
 
 # %%
-# The shifts, measured as the paper does (:func:`nm_filters.stats.noise_shifts`): the
+# The shifts, measured as the paper does (:func:`nm_filters.evaluation.stats.noise_shifts`): the
 # displacement of every vertex along its clean normal, in ℓ.
-from nm_filters.stats import noise_shifts
+from nm_filters.evaluation.stats import noise_shifts
 
 clean = pymeshlab.MeshSet()
 clean.load_new_mesh(nm_filters.sample_mesh("bunny10k"))

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import pymeshlab
 
 import nm_filters
-from nm_filters.render import best_view, label_colors, render_meshes
+from nm_filters.evaluation.render import best_view, label_colors, render_meshes
 
 out = Path(tempfile.mkdtemp())
 cases = {
@@ -46,8 +46,8 @@ plt.axis("off")
 
 # %%
 # What each hole did to the mesh: removed faces, and the holes (boundary loops,
-# :func:`nm_filters.metrics.hole_count`): random removal makes many small ones.
-from nm_filters.metrics import hole_count
+# :func:`nm_filters.evaluation.metrics.hole_count`): random removal makes many small ones.
+from nm_filters.evaluation.metrics import hole_count
 
 for title, ms in holed.items():
     print(f"{title:28s} {int(removed[title].sum()):5d} faces removed, {hole_count(ms):4d} holes, "

@@ -17,7 +17,7 @@ import numpy as np
 import pymeshlab
 
 import nm_filters
-from nm_filters.render import label_colors, render_meshes
+from nm_filters.evaluation.render import label_colors, render_meshes
 
 out = Path(tempfile.mkdtemp())
 classes = ["plane", "edge", "corner", "transitional"]

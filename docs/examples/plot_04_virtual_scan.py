@@ -16,7 +16,7 @@ import numpy as np
 import pymeshlab
 
 import nm_filters
-from nm_filters.render import render_meshes
+from nm_filters.evaluation.render import render_meshes
 
 out = Path(tempfile.mkdtemp())
 ms = pymeshlab.MeshSet()

@@ -17,8 +17,8 @@ import matplotlib.pyplot as plt
 import pymeshlab
 
 import nm_filters
-from nm_filters.pipeline_files import load_pipeline
-from nm_filters.render import render_meshes
+from nm_filters.pipelines.pipeline_files import load_pipeline
+from nm_filters.evaluation.render import render_meshes
 
 out = Path(tempfile.mkdtemp())
 table1 = load_pipeline("paper_table1")

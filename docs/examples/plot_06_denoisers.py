@@ -4,9 +4,9 @@ Denoisers and the paper's metrics
 
 The paper probes denoisers on its noisy meshes. nm_filters has three of them (bilateral
 normal filtering, guided normal filtering, Sun et al.'s feature-preserving denoising) and
-the paper's metrics (:mod:`nm_filters.metrics`). Here Gaussian noise of 0.3 ℓ on the cow,
+the paper's metrics (:mod:`nm_filters.evaluation.metrics`). Here Gaussian noise of 0.3 ℓ on the cow,
 each denoiser with its defaults, and the paper's three errors against the clean mesh
-(Eq. 5 vertex distance, Eq. 6 normal angle, Eq. 7 Chamfer; :func:`nm_filters.metrics.paper_errors`).
+(Eq. 5 vertex distance, Eq. 6 normal angle, Eq. 7 Chamfer; :func:`nm_filters.evaluation.metrics.paper_errors`).
 """
 
 import tempfile
@@ -16,8 +16,8 @@ import matplotlib.pyplot as plt
 import pymeshlab
 
 import nm_filters
-from nm_filters import metrics
-from nm_filters.render import render_meshes
+from nm_filters.evaluation import metrics
+from nm_filters.evaluation.render import render_meshes
 
 out = Path(tempfile.mkdtemp())
 clean = pymeshlab.MeshSet()

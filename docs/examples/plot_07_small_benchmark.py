@@ -2,7 +2,7 @@
 A small denoiser robustness benchmark and its report
 ====================================================
 
-:func:`nm_filters.benchmark.run` corrupts clean meshes by families of noise at severity
+:func:`nm_filters.evaluation.benchmark.run` corrupts clean meshes by families of noise at severity
 levels, runs denoisers on every noisy mesh, measures the paper's metrics and the
 corruption error against a baseline (ImageNet-C's mCE), and writes tables, plots and an
 HTML report. Here one mesh, two families, two levels, one pymeshlab smoother against doing
@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import pymeshlab
 
 import nm_filters
-from nm_filters import benchmark
+from nm_filters.evaluation import benchmark
 
 folder = Path(tempfile.mkdtemp())
 ms = pymeshlab.MeshSet()

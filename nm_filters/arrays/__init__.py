@@ -2,7 +2,7 @@
 
 ``nm_filters.arrays.<name>(vertices, faces, **params)`` is the filter ``<name>`` without a
 MeshSet: the same parameters, defaults, units, checks and seed semantics, and the same code
-(each filter is written once against a target, :mod:`nm_filters.targets`). It takes two
+(each filter is written once against a target, :mod:`nm_filters.filters._targets`). It takes two
 arrays, or any object with ``.vertices`` and ``.faces`` (a ``trimesh.Trimesh``, for one),
 and returns a :class:`Result`, which unpacks as ``vertices, faces, truth``:
 

@@ -1,7 +1,7 @@
 """The array target: what a filter reads from plain arrays and what it leaves there.
 
-:class:`ArrayTarget` has the members of :class:`nm_filters.targets.MeshSetTarget` (see
-:mod:`nm_filters.targets`) and stands for a fresh MeshSet holding the arrays: no nm filter
+:class:`ArrayTarget` has the members of :class:`nm_filters.filters._targets.MeshSetTarget` (see
+:mod:`nm_filters.filters._targets`) and stands for a fresh MeshSet holding the arrays: no nm filter
 has touched it (the input positions are the clean ones, every element is its own original),
 its selection is ``selection`` (none by default), its normals are ``normals`` or the
 project's (the normalised sum of the unit face normals). Nothing is written into the input
@@ -17,7 +17,7 @@ import numpy as np
 from ..kernels.geometry import unit_rows
 from ..kernels.topology import faces_touching, referenced_vertices
 from ..lazy import lazy_import
-from ..units import resolve_unit, resolve_unit_in_background
+from ..filters._units import resolve_unit, resolve_unit_in_background
 
 loops = lazy_import("nm_filters.kernels.array_loops")   # numba: compiled (or loaded) at first use
 

@@ -1,11 +1,11 @@
 """``nm-filters benchmark --input MESHES... --output DIR --families F... --denoisers NAME...``:
-the denoiser robustness benchmark (corruption × severity, mCE; :mod:`nm_filters.benchmark`)."""
+the denoiser robustness benchmark (corruption × severity, mCE; :mod:`nm_filters.evaluation.benchmark`)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from ..batch_options import add_limit_arguments, limits_from_args
+from ..pipelines.batch_options import add_limit_arguments, limits_from_args
 
 __all__ = ["register", "run"]
 
@@ -45,7 +45,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """Run the benchmark for parsed ``args``; 0 when no row failed, else 1."""
-    from ..benchmark import run as run_benchmark
+    from ..evaluation.benchmark import run as run_benchmark
     summary = run_benchmark(args.input, args.output, families=args.families, severities=args.severities,
                             denoisers=args.denoisers, commands=args.denoiser_cmd, baseline=args.baseline,
                             jobs=args.jobs, scheduler=args.scheduler, seed=args.seed,

@@ -1,6 +1,6 @@
 """``nm-filters compare-noise CLEAN NOISY [CLEAN NOISY ...] [--output DIR]``.
 
-The paper's Table 2 for the given pairs (see :func:`nm_filters.stats.compare_noise`):
+The paper's Table 2 for the given pairs (see :func:`nm_filters.evaluation.stats.compare_noise`):
 printed, saved as ``DIR/noise_comparison.csv``, with the shift histograms (the paper's
 Figure 6) as ``DIR/noise_comparison.png``.
 """
@@ -53,8 +53,8 @@ def run(args) -> int:
     then each such pair gets a ``warning:`` line on stderr.
     """
     from ..progress import progress
-    from ..render import plot_shift_histograms
-    from ..stats import compare_noise
+    from ..evaluation.render import plot_shift_histograms
+    from ..evaluation.stats import compare_noise
 
     if len(args.meshes) % 2:
         raise ParameterError("compare-noise", f"expected CLEAN NOISY pairs, got {len(args.meshes)} "

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..one_mesh import transform_file
-from ..outputs import check_paths
+from ..pipelines.one_mesh import transform_file
+from ..pipelines.outputs import check_paths
 from ..severity import corrupt, levels
 
 __all__ = ["register"]

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..demo import BUNNY, LIGHT_FACES, describe, run_demo
+from ..pipelines.demo import BUNNY, LIGHT_FACES, describe, run_demo
 
 
 def register(subparsers) -> None:

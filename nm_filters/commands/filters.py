@@ -7,8 +7,8 @@ from pathlib import Path
 
 from .. import registry
 from ..errors import NMFilterError, ParameterError, suggest
-from ..one_mesh import transform_file
-from ..outputs import check_paths
+from ..pipelines.one_mesh import transform_file
+from ..pipelines.outputs import check_paths
 from ..registry import parse_params
 
 __all__ = ["register"]

@@ -49,10 +49,10 @@ def register(subparsers) -> None:
 def run(args) -> int:
     """Run the probe for parsed ``args``, print the tables and write the files; returns 0.
 
-    The work runs in a child process (:func:`nm_filters.one_mesh.isolated`): a crash of
+    The work runs in a child process (:func:`nm_filters.pipelines.one_mesh.isolated`): a crash of
     pymeshlab on one of the meshes is one line and exit status 1.
     """
-    from ..one_mesh import isolated
+    from ..pipelines.one_mesh import isolated
     return isolated("probe", _run, args, [args.output])
 
 

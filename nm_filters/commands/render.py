@@ -23,9 +23,9 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """Render the parsed ``args``; returns 0."""
-    from ..one_mesh import isolated
+    from ..pipelines.one_mesh import isolated
     from ..progress import Steps, is_big_input
-    from ..render import picture_format, render_meshes
+    from ..evaluation.render import picture_format, render_meshes
 
     picture_format(args.output, "--output")   # before any mesh is loaded
     for path in args.meshes:

@@ -23,8 +23,8 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """Write the page for parsed ``args``; returns 0."""
-    from ..batch import check_executor
-    from ..report import run_page
+    from ..pipelines.batch import check_executor
+    from ..evaluation.report import run_page
     if not args.run_dir.is_dir():
         raise FileNotFoundError(f"run folder {args.run_dir} not found")
     check_executor(args.jobs, None)

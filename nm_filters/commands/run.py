@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..batch_options import add_arguments
+from ..pipelines.batch_options import add_arguments
 
 __all__ = ["register", "run"]
 
@@ -21,5 +21,5 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """Run the batch of parsed ``args`` (the engine is imported only now)."""
-    from ..batch import run_from_args
+    from ..pipelines.batch import run_from_args
     return run_from_args(args.pipeline, args)

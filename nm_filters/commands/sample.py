@@ -28,7 +28,7 @@ def run(args) -> int:
     """List the samples, or write ``args.name`` to ``args.output``; returns 0."""
     import pymeshlab
 
-    from ..outputs import check_paths
+    from ..pipelines.outputs import check_paths
     from ..samples import SAMPLE_MESHES, sample_mesh
 
     if args.name is None:

@@ -5,7 +5,7 @@ file), then through every denoiser — ours, pymeshlab's smoothers by name, and 
 programs (``--denoiser-cmd "prog {input} {output}"``) — and each result is measured
 against the clean mesh:
 
-* ``hausdorff_e3`` — Eq. 5 (:func:`nm_filters.metrics.hausdorff_eq5`, normalised by the
+* ``hausdorff_e3`` — Eq. 5 (:func:`nm_filters.evaluation.metrics.hausdorff_eq5`, normalised by the
   noisy mesh's minimal oriented bounding-box diagonal D), × 10³;
 * ``angle_deg`` — Eq. 6, mean face-normal angle in degrees (empty when a denoiser changed
   the faces);
@@ -41,12 +41,12 @@ from .. import registry
 from ..errors import NMFilterError, ParameterError
 from ..lazy import lazy_import
 from ..loading import load
-from ..pipeline import Pipeline, Step
+from ..pipelines.pipeline import Pipeline, Step
 from ..randomness import child_seed
 from ..registry import parse_params
 
-metrics = lazy_import("nm_filters.metrics")   # scipy: imported when a probe runs
-pipeline_files = lazy_import("nm_filters.pipeline_files")   # the .mlx reader: when a file is named
+metrics = lazy_import("nm_filters.evaluation.metrics")   # scipy: imported when a probe runs
+pipeline_files = lazy_import("nm_filters.pipelines.pipeline_files")   # the .mlx reader: when a file is named
 
 __all__ = ["Method", "parse_call", "command_method", "probe", "write_results",
            "markdown_tables", "DEFAULT_NOISES", "DEFAULT_DENOISERS", "MEASURES"]

@@ -7,7 +7,7 @@ uniform on the sphere. ``apply_coord_noise_impulsive`` moves only a fraction of 
 vertices, chosen without replacement, by N(0, σ²).
 
 All filters change the current mesh in place (coordinates, then normals recomputed) and
-return the same MeshSet; each is written once, against a target (:mod:`nm_filters.targets`),
+return the same MeshSet; each is written once, against a target (:mod:`nm_filters.filters._targets`),
 so that :mod:`nm_filters.arrays` runs the same code on plain arrays. A vertex without a
 defined normal (unreferenced, or only on degenerate faces) does not move under
 ``direction='normal'``; how many there were is recorded in the history as
@@ -24,8 +24,8 @@ from ..errors import MeshError
 from ..kernels.node import DISTRIBUTIONS, sample
 from ..kernels.geometry import random_unit_vectors
 from ..registry import Bool, Choice, Float, Levels, Seed
-from ..targets import register_on_target
-from ..units import unit_param
+from ._targets import register_on_target
+from ._units import unit_param
 
 __all__ = ["apply_coord_noise_impulsive"] + [f"apply_coord_noise_{d}" for d in DISTRIBUTIONS]
 
@@ -44,7 +44,7 @@ def _common_params():
 
 def _displace(mesh, rng, filter_name, *, direction, unit, selected_only, draw):
     """Validate, draw and write one node-noise displacement of the target ``mesh``
-    (:mod:`nm_filters.targets`); ``draw(rng, eligible_idx)`` returns (sorted indices to move,
+    (:mod:`nm_filters.filters._targets`); ``draw(rng, eligible_idx)`` returns (sorted indices to move,
     samples)."""
     vertices = mesh.vertices   # read-only
     faces = mesh.faces(native=True)

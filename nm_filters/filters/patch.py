@@ -24,9 +24,9 @@ from ..kernels.patch import CLASS_NAMES, DEFAULT_THRESHOLDS, classify_eigenvalue
     nvt_eigenvalues
 from ..records import register_ground_truth
 from ..registry import Choice, Float, Int, Levels, Seed, Subset
-from ..selection_pairs import register_pair
-from ..targets import register_on_target
-from ..units import unit_param
+from ._selection_pairs import register_pair
+from ._targets import register_on_target
+from ._units import unit_param
 
 __all__ = ["CLASS_ATTRIBUTE", "EIGENVALUE_ATTRIBUTES", "nvt_ground_truth"]
 

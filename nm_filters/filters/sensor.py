@@ -25,7 +25,7 @@ from ..kernels.sensor_camera import (NAMED_VIEWPOINTS, camera_frame, incidence_c
 from ..kernels.geometry import bbox_diagonal
 from ..kernels.sensor_raster import visible_faces
 from ..registry import Bool, Choice, Float, Int, Levels, Point, Seed, Subset, shared_text
-from ..targets import register_on_target
+from ._targets import register_on_target
 
 __all__ = ["apply_coord_noise_depth_sensor", "compute_selection_occluded_vertices",
            "meshing_remove_occluded_faces"]

@@ -36,7 +36,7 @@ from ..errors import MeshError, ParameterError, warn
 from ..kernels import topology as topo
 from ..records import mesh_record, register_ground_truth
 from ..registry import Choice, Float, Int, Levels, Seed
-from ..selection_pairs import register_pair
+from ._selection_pairs import register_pair
 
 HOP_UNITS = ("diameter", "hops", "area")
 CENTERS_KEY = "cluster_centers"

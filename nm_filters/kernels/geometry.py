@@ -109,7 +109,7 @@ def segment_halves(first: np.ndarray, second: np.ndarray) -> tuple[tuple, tuple]
     """The segments split in two halves, ``((first, second) of the lower half, ... upper)``.
 
     :func:`mean_length` sums the halves in this order, so the sums can be made on two
-    threads (:func:`nm_filters.units.resolve_unit_in_background`) with the same result.
+    threads (:func:`nm_filters.filters._units.resolve_unit_in_background`) with the same result.
 
     Examples
     --------

@@ -3,7 +3,7 @@
 :func:`rasterize_triangles` is the package's one rasteriser: triangles given by screen
 coordinates in pixels and a per-vertex depth are scan-converted, the nearest triangle per
 pixel centre wins. Callers project first: :func:`zbuffer` with a pinhole camera (depth
-1/z, which is linear in screen space), :mod:`nm_filters.render` orthographically (depth
+1/z, which is linear in screen space), :mod:`nm_filters.evaluation.render` orthographically (depth
 the view-space z). :func:`pixel_barycentrics` gives the weights for interpolating vertex
 values over the pixels.
 

@@ -12,11 +12,11 @@ ImageNet-C's protocol for mesh denoisers (``nm-filters benchmark``, :func:`run`)
    on worker processes or Dask, a rerun skips finished rows, and a failing method or mesh is
    a failed row while the rest is done;
 3. ``results.csv`` (one row per mesh, family, severity and method), ``summary.csv`` (CE per
-   family, mCE, relative mCE; :mod:`nm_filters.mce`), ``removal.csv`` — plain CSV, their
+   family, mCE, relative mCE; :mod:`nm_filters.evaluation.mce`), ``removal.csv`` — plain CSV, their
    columns explained in ``datapackage.json`` beside them (:data:`FIELDS`) —, ``plots/*.png``
-   and ``report.html`` (:mod:`nm_filters.report`) are written from the rows.
+   and ``report.html`` (:mod:`nm_filters.evaluation.report`) are written from the rows.
 
-Errors, in the paper's normalisation (:func:`nm_filters.metrics.paper_errors`), with D the
+Errors, in the paper's normalisation (:func:`nm_filters.evaluation.metrics.paper_errors`), with D the
 diagonal of the *noisy* mesh's minimal oriented bounding box:
 
 * ``angle_deg`` — Eq. 6, mean angle between corresponding face normals, degrees: the error of
@@ -54,15 +54,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import metrics
-from .batch import (check_executor, find_inputs, manifest_row, read_manifest, run_batch,
-                    run_tasks)
-from .errors import NMFilterError, ParameterError, warn
+from ..pipelines.batch import check_executor, find_inputs, manifest_row, read_manifest, run_batch, run_tasks
+from ..errors import NMFilterError, ParameterError, warn
 from .mce import corruption_errors, mean_errors
-from .outputs import file_sha256
-from .pipeline import Pipeline, Step, pymeshlab_defaults
-from .registry import get_spec, list_filters
+from ..pipelines.outputs import file_sha256
+from ..pipelines.pipeline import Pipeline, Step, pymeshlab_defaults
+from ..registry import get_spec, list_filters
 from .render import THUMBNAIL_SIZE
-from .severity import is_removal_filter
+from ..severity import is_removal_filter
 
 __all__ = ["NONE", "ERROR_SCALE", "BenchmarkSummary", "parse_method", "plan_rows", "run_row", "run",
            "read_results", "RESULT_COLUMNS", "FIELDS"]
@@ -148,7 +147,7 @@ def parse_method(text: str) -> dict:
     >>> parse_method("none")
     {'label': 'none'}
     """
-    from .evaluation.probe import command_method, parse_call
+    from .probe import command_method, parse_call
     text = text.strip()
     if text == NONE:
         return {"label": NONE}
@@ -165,7 +164,7 @@ def _slug(text: str) -> str:
 
 
 def _check(families, severities, methods, baseline, seed):
-    from .severity import is_noise_filter, levels
+    from ..severity import is_noise_filter, levels
     known = set(list_filters())
     families = list(families)
     if not families:
@@ -202,7 +201,7 @@ def _check(families, severities, methods, baseline, seed):
 
 
 def _noise_pipeline(families, severities, seed) -> Pipeline:
-    from .severity import levels
+    from ..severity import levels
     return Pipeline({f"{family}-{s}": [Step(family, levels(family)[s])] for family in families
                      for s in severities}, seed=seed, name="benchmark noise")
 
@@ -272,7 +271,7 @@ def _apply_method(ms, method: dict, key: str, defaults: dict) -> None:
     if "filter" in method:
         Pipeline.chain([Step(method["filter"], method["params"])]).apply(ms, key=key, defaults=defaults)
     elif "command" in method:
-        from .evaluation.probe import Method
+        from .probe import Method
         with tempfile.TemporaryDirectory(prefix="nm_bench_") as tmp:
             Method(method["label"], command=method["command"]).apply(ms, Path(tmp))
 
@@ -535,7 +534,7 @@ def run(inputs, output, *, families, severities=(1, 2, 3, 4, 5), denoisers=(), b
     seed : int
         The seed the noisy meshes' seeds are derived from.
     show_progress : bool
-    limits : nm_filters.workers.Limits, optional
+    limits : nm_filters.pipelines.workers.Limits, optional
         Worker recycling, time limit and memory ceiling per task, as ``nm-filters run``
         (a method that runs too long or too large is a failed row).
 
@@ -555,7 +554,7 @@ def run(inputs, output, *, families, severities=(1, 2, 3, 4, 5), denoisers=(), b
     ...           baseline="none", show_progress=False)  # doctest: +SKIP
     """
     start = time.perf_counter()
-    from .evaluation.probe import command_method
+    from .probe import command_method
     methods = [parse_method(NONE)] + [parse_method(t) for t in denoisers if t.strip() != NONE]
     methods += [{"label": m.label, "command": m.command} for m in map(command_method, commands)]
     families, severities = _check(families, severities, methods, baseline, seed)

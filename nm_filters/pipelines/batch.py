@@ -2,7 +2,7 @@
 
 Every (input mesh, variant) pair is one task and one output ``<stem>_<variant>.<fmt>``
 (``<stem>.<fmt>`` for a plain chain), written with its JSON sidecar and ``.npz`` ground
-truth by :func:`nm_filters.outputs.save_result` (temporary names, renamed when complete).
+truth by :func:`nm_filters.pipelines.outputs.save_result` (temporary names, renamed when complete).
 A step that generates several meshes (``generate_virtual_scan``'s range meshes) also writes
 each other mesh it added as an output of its own, ``<output stem>-<mesh label>.<fmt>``.
 Tasks carry paths and plain data only (MeshSets cannot be pickled); each worker loads its
@@ -36,13 +36,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .batch_options import FORMATS, add_arguments, limits_from_args
-from .errors import NMFilterError, ParameterError, run_guarded
-from .loading import load
-from .outputs import (file_sha256, further_outputs, ground_truth_path, open_new, save_result, sidecar_path,
-                      temporary_of)
+from ..errors import NMFilterError, ParameterError, run_guarded
+from ..loading import load
+from .outputs import file_sha256, further_outputs, ground_truth_path, open_new, save_result, sidecar_path, temporary_of
 from .pipeline import Pipeline, pymeshlab_defaults
 from .pipeline_files import load_pipeline
-from .progress import progress
+from ..progress import progress
 from .workers import Limits, dask_results, local_results
 
 __all__ = ["MESH_SUFFIXES", "MANIFEST", "BatchSummary", "find_inputs", "plan",
@@ -147,7 +146,7 @@ def plan(pipeline: Pipeline, inputs, output_dir, fmt: str = "ply") -> list[dict]
     Examples
     --------
     >>> import tempfile, pathlib
-    >>> from nm_filters.pipeline import Step
+    >>> from nm_filters.pipelines.pipeline import Step
     >>> d = pathlib.Path(tempfile.mkdtemp()); _ = (d / "a.obj").write_text("v 0 0 0\\n")
     >>> p = Pipeline({"x": [Step("meshing_remove_null_faces")]})
     >>> [t["output"] for t in plan(p, find_inputs([d]), d / "out")]
@@ -155,7 +154,7 @@ def plan(pipeline: Pipeline, inputs, output_dir, fmt: str = "ply") -> list[dict]
     """
     if fmt not in FORMATS:
         raise ParameterError("run", f"format {fmt!r} is not one of {', '.join(FORMATS)}", "format")
-    from .registry import list_filters
+    from ..registry import list_filters
     output_dir = Path(output_dir).resolve()
     data = pipeline.to_dict()
     nm = set(list_filters())
@@ -191,11 +190,11 @@ def plan(pipeline: Pipeline, inputs, output_dir, fmt: str = "ply") -> list[dict]
 
 def _further_names(steps, out: str) -> list[str]:
     """Every name a mesh added by one of ``steps`` may be written under beside ``out``
-    (:func:`nm_filters.outputs.further_outputs`: ``<out stem>-<mesh label>.<fmt>``), known
+    (:func:`nm_filters.pipelines.outputs.further_outputs`: ``<out stem>-<mesh label>.<fmt>``), known
     from the parameters alone: the range meshes of ``generate_virtual_scan``, labelled
     ``virtual_scan_view<k>`` for camera k (a camera that sees nothing adds none). Its other
     outputs and every other step leave one mesh, the output itself."""
-    from .registry import get_spec
+    from ..registry import get_spec
     stem, fmt = out.rsplit(".", 1)
     names = []
     for step in steps:
@@ -253,7 +252,7 @@ def run_task(task: dict) -> dict:
     Examples
     --------
     >>> import tempfile, pathlib
-    >>> from nm_filters.pipeline import Step
+    >>> from nm_filters.pipelines.pipeline import Step
     >>> d = pathlib.Path(tempfile.mkdtemp()); _ = (d / "bad.obj").write_text("nonsense")
     >>> task, = plan(Pipeline({"x": [Step("meshing_remove_null_faces")]}), find_inputs([d]), d)
     >>> run_task(task)["status"]
@@ -305,7 +304,7 @@ def run_task(task: dict) -> dict:
 def _check_loaded(ms) -> None:
     """Refuse faces that refer to vertices the file does not have, which pymeshlab can load from
     some corrupt files (:func:`nm_filters.load` has refused no vertices and NaN already)."""
-    from .errors import MeshError
+    from ..errors import MeshError
     mesh = ms.current_mesh()
     if mesh.face_number():
         faces = mesh.face_matrix()
@@ -493,7 +492,7 @@ def _sidecar_says_made_here(task: dict, output: Path) -> bool:
 
 def _executor_results(tasks: list[dict], jobs: int, scheduler: str | None, worker, limits: Limits):
     """The rows of ``worker(task)`` for ``tasks`` as they finish, on the chosen executor, in
-    recycled, limited worker processes (:mod:`nm_filters.workers`; work starts now)."""
+    recycled, limited worker processes (:mod:`nm_filters.pipelines.workers`; work starts now)."""
     if scheduler:
         return dask_results(tasks, jobs, scheduler, worker, limits, _lost_row)
     return local_results(tasks, jobs, worker, limits, _lost_row)
@@ -542,7 +541,7 @@ def run_batch(pipeline, inputs, output_dir, *, jobs: int = 1, scheduler: str | N
     output_dir : path
         Created if needed; never an input's folder in a way that would replace an input.
     jobs : int
-        Worker processes (:mod:`nm_filters.workers`: this process never runs pymeshlab on an
+        Worker processes (:mod:`nm_filters.pipelines.workers`: this process never runs pymeshlab on an
         input, so a crash in it only fails that input); with ``scheduler='local-dask'`` the
         number of Dask workers (ignored for an address).
     scheduler : str, optional
@@ -551,7 +550,7 @@ def run_batch(pipeline, inputs, output_dir, *, jobs: int = 1, scheduler: str | N
     seed : int, optional
         Replaces the pipeline's seed.
     show_progress : bool
-    limits : nm_filters.workers.Limits, optional
+    limits : nm_filters.pipelines.workers.Limits, optional
         Tasks per worker before it is replaced (default 50), time limit and memory ceiling
         per task (default none).
     overwrite : bool
@@ -565,7 +564,7 @@ def run_batch(pipeline, inputs, output_dir, *, jobs: int = 1, scheduler: str | N
     Examples
     --------
     >>> import tempfile, pymeshlab
-    >>> from nm_filters.pipeline import Pipeline, Step
+    >>> from nm_filters.pipelines.pipeline import Pipeline, Step
     >>> src = tempfile.mkdtemp(); ms = pymeshlab.MeshSet(); ms.create_sphere(subdiv=2)
     >>> ms.save_current_mesh(src + "/ball.ply")
     >>> p = Pipeline({"g": [Step("apply_coord_noise_gaussian")]}, seed=1)
@@ -623,7 +622,7 @@ def run_tasks(tasks: list[dict], output_dir, *, worker=None, jobs: int = 1,
         As in :func:`run_batch` (``scheduler`` is checked here).
     desc : str
         Label of the progress bar.
-    limits : nm_filters.workers.Limits, optional
+    limits : nm_filters.pipelines.workers.Limits, optional
         Worker recycling, time limit and memory ceiling (default ``Limits()``).
     overwrite : bool
         Replace files at the outputs' names whatever made them.
@@ -719,7 +718,7 @@ def script_main(pipeline: Pipeline, argv=None) -> int:
 
     Examples
     --------
-    >>> from nm_filters.pipeline_files import load_pipeline
+    >>> from nm_filters.pipelines.pipeline_files import load_pipeline
     >>> script_main(load_pipeline("paper_table1"), ["--help"])  # doctest: +SKIP
     """
     parser = argparse.ArgumentParser(description=pipeline.description or pipeline.name)

@@ -17,10 +17,10 @@ from typing import Callable
 
 import numpy as np
 
-from .background import in_background
-from .errors import MeshError
-from .kernels.geometry import bbox_diagonal, length_sum, mean_edge_length, segment_halves, unique_edge_ends
-from .registry import Choice
+from ..background import in_background
+from ..errors import MeshError
+from ..kernels.geometry import bbox_diagonal, length_sum, mean_edge_length, segment_halves, unique_edge_ends
+from ..registry import Choice
 
 __all__ = ["UNITS", "unit_param", "resolve_unit", "resolve_unit_in_background"]
 

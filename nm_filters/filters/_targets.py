@@ -29,9 +29,9 @@ from typing import Callable
 
 import numpy as np
 
-from . import meshset, records
-from .registry import register
-from .units import resolve_unit, resolve_unit_in_background
+from .. import meshset, records
+from ..registry import register
+from ._units import resolve_unit, resolve_unit_in_background
 
 __all__ = ["MeshSetTarget", "register_on_target"]
 

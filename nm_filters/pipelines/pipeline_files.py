@@ -4,7 +4,7 @@ A meshlab script is a Python file of the project's ``meshlab_scripts/`` folder (
 path) defining a module-level ``PIPELINE``; it can be named without its folder
 (``load_pipeline("paper_table1")``). Installed, that folder is the package
 ``nm_filters.meshlab_scripts`` (:data:`SCRIPTS_PACKAGE`), where the names are looked up. The pipeline model itself is
-:mod:`nm_filters.pipeline`, the ``.mlx`` format :mod:`nm_filters.mlx`.
+:mod:`nm_filters.pipelines.pipeline`, the ``.mlx`` format :mod:`nm_filters.pipelines.mlx`.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import importlib.util
 import json
 from pathlib import Path
 
-from .errors import NMFilterError, suggest
+from ..errors import NMFilterError, suggest
 from .mlx import load_mlx
 from .pipeline import Pipeline
 
@@ -30,7 +30,7 @@ def _scripts_dir() -> Path:
     spec = importlib.util.find_spec(SCRIPTS_PACKAGE)
     if spec is not None and spec.submodule_search_locations:
         return Path(next(iter(spec.submodule_search_locations)))
-    return Path(__file__).resolve().parents[1] / "meshlab_scripts"
+    return Path(__file__).resolve().parents[2] / "meshlab_scripts"
 
 
 SCRIPTS_DIR = _scripts_dir()

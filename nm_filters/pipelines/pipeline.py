@@ -31,7 +31,7 @@ Files: JSON (read and written) and TOML (read only: ``tomllib``, or ``tomli`` on
 
 ``"steps": [...]`` instead of ``"variants"`` is a single chain. A length is written
 ``{"percent": 1.0}`` or ``{"absolute": 0.01}``. Reading files and meshlab scripts:
-:mod:`nm_filters.pipeline_files`; ``.mlx`` import/export: :mod:`nm_filters.mlx`.
+:mod:`nm_filters.pipelines.pipeline_files`; ``.mlx`` import/export: :mod:`nm_filters.pipelines.mlx`.
 """
 
 from __future__ import annotations
@@ -45,9 +45,9 @@ from typing import Any, Iterable, Mapping
 
 import pymeshlab
 
-from . import pristine_defaults, pymeshlab_params, registry
-from .errors import ParameterError, UnknownFilterError
-from .randomness import child_seed
+from .. import pristine_defaults, pymeshlab_params, registry
+from ..errors import ParameterError, UnknownFilterError
+from ..randomness import child_seed
 
 __all__ = ["SCHEMA", "Percent", "Absolute", "percent", "absolute", "Step", "Pipeline",
            "pymeshlab_defaults", "pymeshlab_arguments"]
@@ -310,7 +310,7 @@ class Pipeline:
         return json.dumps(self.to_dict(), indent=2, sort_keys=True) + "\n"
 
     def save(self, path) -> Path:
-        """Write the pipeline as JSON (``.json``); for ``.mlx`` see :func:`nm_filters.mlx.save_mlx`.
+        """Write the pipeline as JSON (``.json``); for ``.mlx`` see :func:`nm_filters.pipelines.mlx.save_mlx`.
 
         Examples
         --------
@@ -322,7 +322,7 @@ class Pipeline:
         path = Path(path)
         if path.suffix.lower() != ".json":
             raise ParameterError("pipeline", f"pipelines are written as .json (got {path.name}); "
-                                 "TOML is read-only, .mlx via nm_filters.mlx.save_mlx", "path")
+                                 "TOML is read-only, .mlx via nm_filters.pipelines.mlx.save_mlx", "path")
         path.write_text(self.to_json(), encoding="utf-8")
         return path
 

@@ -6,7 +6,7 @@ one function that *chooses* — it validates, draws and returns a boolean mask o
 vertices or the faces of the current mesh, with the facts to record — and the two filters
 are derived from it: the selection writes the mask as the mesh's selection, the removal
 removes the chosen elements. All of it is written against a target
-(:mod:`nm_filters.targets`): on a MeshSet, the removal goes through pymeshlab
+(:mod:`nm_filters.filters._targets`): on a MeshSet, the removal goes through pymeshlab
 (:func:`nm_filters.meshset.remove_vertices` / ``remove_selected_faces``). Both have the same
 parameters, checks and severity-free declaration; only their docstrings differ.
 """
@@ -17,8 +17,8 @@ from typing import Callable, Iterable
 
 import numpy as np
 
-from .registry import Param
-from .targets import register_on_target
+from ..registry import Param
+from ._targets import register_on_target
 
 __all__ = ["register_pair", "ELEMENTS"]
 
@@ -54,7 +54,7 @@ def register_pair(choose: Callable, select: str, remove: str, *, element: str, c
     ----------
     choose : callable
         ``choose(mesh, filter_name, **params) -> (mask, info)``, on a target ``mesh``
-        (:mod:`nm_filters.targets`): validates (naming ``filter_name`` in its errors), draws,
+        (:mod:`nm_filters.filters._targets`): validates (naming ``filter_name`` in its errors), draws,
         and returns the boolean mask of the chosen vertices or faces and the facts to record.
         It may write only what the selection filter writes anyway (the face selection, for
         example).

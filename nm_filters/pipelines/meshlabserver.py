@@ -2,7 +2,7 @@
 
 An old batch loop ``meshlabserver -i IN -o OUT -m vn -s script.mlx`` runs unchanged as
 ``nm-meshlabserver -i IN -o OUT -m vn -s script.mlx``; the script may name filters as MeshLab
-1.2–2016.12 did (:mod:`nm_filters.legacy_filters`), today's pymeshlab filters and nm filters, or
+1.2–2016.12 did (:mod:`nm_filters.pipelines.legacy_filters`), today's pymeshlab filters and nm filters, or
 be any pipeline file ``nm-filters run`` reads (``.json``, ``.toml``, a meshlab script).
 
 Flags, as meshlabserver 2016.12 read them (and 1.3.x's ``-om``):
@@ -38,7 +38,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from .errors import NMFilterError, NMFilterWarning, run_guarded
+from ..errors import NMFilterError, NMFilterWarning, run_guarded
 
 __all__ = ["main", "parse_command_line", "MASK_ATTRIBUTES", "FLAGS"]
 
@@ -157,7 +157,7 @@ def _layers(ms) -> list[int]:
 def _run(argv: list[str]) -> int:
     import pymeshlab
 
-    from .loading import load
+    from ..loading import load
     from .mlx import load_mlx
     from .outputs import check_output_suffix, file_sha256
     from .pipeline_files import load_pipeline

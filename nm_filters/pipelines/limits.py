@@ -1,5 +1,5 @@
 """What a batch run allows its worker processes: :class:`Limits` (the workers themselves are in
-:mod:`nm_filters.workers`; this module imports nothing heavy, so the command line can build
+:mod:`nm_filters.pipelines.workers`; this module imports nothing heavy, so the command line can build
 its options without starting multiprocessing)."""
 
 from __future__ import annotations

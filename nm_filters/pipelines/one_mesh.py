@@ -29,9 +29,8 @@ import sys
 import traceback
 from pathlib import Path
 
-from .errors import NMFilterError
-from .outputs import (file_sha256, further_outputs, ground_truth_path, save_result, sidecar_path,
-                       temporary_of)
+from ..errors import NMFilterError
+from .outputs import file_sha256, further_outputs, ground_truth_path, save_result, sidecar_path, temporary_of
 
 __all__ = ["isolated", "refuse_existing", "transform_file"]
 
@@ -156,7 +155,7 @@ def _relay(pipes) -> tuple[bytes, bytes]:
 
 
 def _remove_temporaries(folder: Path, pid: int) -> None:
-    """The temporary files and folders of :func:`nm_filters.outputs.save_result` made by
+    """The temporary files and folders of :func:`nm_filters.pipelines.outputs.save_result` made by
     process ``pid`` in ``folder``."""
     import shutil
     if not folder.is_dir():
@@ -171,7 +170,7 @@ def _remove_temporaries(folder: Path, pid: int) -> None:
 
 
 def refuse_existing(outputs, overwrite: bool) -> None:
-    """Refuse, unless ``overwrite``, any of the files :func:`nm_filters.outputs.save_result`
+    """Refuse, unless ``overwrite``, any of the files :func:`nm_filters.pipelines.outputs.save_result`
     writes for each output mesh (the mesh, ``OUTPUT.json``, ``OUTPUT.npz``) that exists.
 
     Examples
@@ -205,8 +204,8 @@ def transform_file(args, what: str, change, extra: dict) -> int:
 
 
 def _transform(args, what: str, change, extra: dict) -> int:
-    from .loading import load
-    from .progress import Steps, is_big_input
+    from ..loading import load
+    from ..progress import Steps, is_big_input
     with Steps(3, desc=getattr(args, "command", None) or what, enabled=is_big_input([args.input])) as steps:
         steps(f"reading {args.input.name}")
         ms = load(args.input)

@@ -35,12 +35,11 @@ import numpy as np
 import pymeshlab
 from scipy.spatial import cKDTree
 
-from . import meshset
-from .errors import MeshError
-from .kernels.distances import (boundary_edges, boundary_loop_count, min_obb_diagonal,
-                                point_surface_distance, sample_surface)
-from .kernels.geometry import face_areas
-from .kernels.denoise import face_geometry
+from .. import meshset
+from ..errors import MeshError
+from ..kernels.distances import boundary_edges, boundary_loop_count, min_obb_diagonal, point_surface_distance, sample_surface
+from ..kernels.geometry import face_areas
+from ..kernels.denoise import face_geometry
 
 __all__ = ["as_arrays", "referenced", "vertex_distances", "obb_diagonal", "hausdorff_eq5", "face_normal_angles", "normal_angle",
            "chamfer", "paper_errors", "hausdorff", "hole_count", "boundary_length", "surface_area",
@@ -58,7 +57,7 @@ def as_arrays(mesh) -> tuple[np.ndarray, np.ndarray]:
     [(42, 3), (80, 3)]
     """
     if isinstance(mesh, (str, Path)):
-        from .loading import load
+        from ..loading import load
         mesh = load(mesh)
     if isinstance(mesh, pymeshlab.MeshSet):
         return meshset.vertex_matrix(mesh), meshset.face_matrix(mesh)

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import meshset
-from .errors import MeshError, ParameterError
-from .kernels.sensor_raster import pixel_barycentrics, rasterize_triangles
+from .. import meshset
+from ..errors import MeshError, ParameterError
+from ..kernels.sensor_raster import pixel_barycentrics, rasterize_triangles
 
 __all__ = ["rasterize", "view_rotation", "view_towards", "best_view", "CANDIDATE_VIEWS", "label_colors",
            "value_colors", "save_image", "save_thumbnail", "THUMBNAIL_SIZE", "render_mesh",
@@ -126,7 +126,7 @@ def view_towards(vertices: np.ndarray, faces: np.ndarray, *, default=(35.0, 25.0
     >>> (view_rotation(azimuth, elevation) @ [1.0, 0, 0]).round(3).tolist()  # +x now faces the viewer
     [0.0, 0.0, 1.0]
     """
-    from .kernels.distances import boundary_edges
+    from ..kernels.distances import boundary_edges
     V = np.asarray(vertices, dtype=np.float64)
     edges = boundary_edges(np.asarray(faces, dtype=np.int64), len(V))
     if len(edges) == 0:
@@ -528,7 +528,7 @@ def plot_cluster_probability(png_path, *, sigma: float = 0.5, dividers=(10, 20, 
     >>> plot_cluster_probability(os.path.join(tempfile.mkdtemp(), "p.png")).stat().st_size > 0
     True
     """
-    from .kernels.topology import cluster_probability
+    from ..kernels.topology import cluster_probability
     Figure, _ = _figure_class()
     fig = Figure(figsize=(6.4, 4.0), dpi=100)
     ax = fig.add_subplot(1, 1, 1)
@@ -549,7 +549,7 @@ def plot_cluster_probability(png_path, *, sigma: float = 0.5, dividers=(10, 20, 
 
 
 def plot_shift_histograms(comparison, png_path, *, columns: int = 3) -> Path:
-    """Shift histograms of a :class:`nm_filters.stats.NoiseComparison` (the paper's Figure 6).
+    """Shift histograms of a :class:`nm_filters.evaluation.stats.NoiseComparison` (the paper's Figure 6).
 
     One panel per pair: its histogram of shifts along the clean normal (in ℓ), the mean
     histogram of all pairs (dashed) and its best fitted law (red), as densities. The two
@@ -559,7 +559,7 @@ def plot_shift_histograms(comparison, png_path, *, columns: int = 3) -> Path:
     Examples
     --------
     >>> import pymeshlab, nm_filters, tempfile, os
-    >>> from nm_filters.stats import compare_noise
+    >>> from nm_filters.evaluation.stats import compare_noise
     >>> c = pymeshlab.MeshSet(); c.create_sphere(subdiv=3)
     >>> n = pymeshlab.MeshSet(); n.create_sphere(subdiv=3)
     >>> _ = nm_filters.apply_coord_noise_gaussian(n, sigma=0.2, seed=1)
@@ -599,7 +599,7 @@ def plot_severity_curves(errors: dict, png_path, *, family: str, methods, severi
     Parameters
     ----------
     errors : dict
-        ``{(method, family, severity): value}`` (as :func:`nm_filters.mce.mean_errors`);
+        ``{(method, family, severity): value}`` (as :func:`nm_filters.evaluation.mce.mean_errors`);
         missing or NaN values leave a gap.
     png_path : path
     family : str

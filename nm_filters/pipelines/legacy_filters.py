@@ -1,11 +1,11 @@
 """Filters of MeshLab 1.2–2016.12 (meshlabserver's era) in ``.mlx`` scripts, run as today's
 pymeshlab filters.
 
-:func:`legacy_step` turns one old ``<filter>`` element into a :class:`~nm_filters.pipeline.Step`
+:func:`legacy_step` turns one old ``<filter>`` element into a :class:`~nm_filters.pipelines.pipeline.Step`
 of today's filter with today's parameter names and values, after a
 :class:`LegacyFilterWarning` naming today's filter; the table is
-:data:`nm_filters.legacy_table.ROWS` (see there for its columns). Old parameter values are read
-as their old type: ``RichAbsPerc`` lengths as :mod:`nm_filters.mlx` reads them,
+:data:`nm_filters.pipelines.legacy_table.ROWS` (see there for its columns). Old parameter values are read
+as their old type: ``RichAbsPerc`` lengths as :mod:`nm_filters.pipelines.mlx` reads them,
 ``RichDynamicFloat`` as a plain number, booleans as ``true``/``false`` (or ``1``/``0``), an
 enumeration by its OLD index, mapped to today's value by name. An old filter without a
 faithful successor is refused in one line naming the nearest one; nothing runs.
@@ -14,7 +14,7 @@ Examples
 --------
 >>> import warnings
 >>> import xml.etree.ElementTree as ET
->>> from nm_filters.mlx import _read_value, python_filter_name
+>>> from nm_filters.pipelines.mlx import _read_value, python_filter_name
 >>> element = ET.fromstring('<filter name="Remove Duplicated Vertex"/>')
 >>> with warnings.catch_warnings(record=True) as seen:
 ...     warnings.simplefilter("always")
@@ -31,7 +31,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import lru_cache
 
-from .errors import NMFilterWarning, ParameterError, UnknownFilterError, suggest, warn
+from ..errors import NMFilterWarning, ParameterError, UnknownFilterError, suggest, warn
 from .legacy_table import ROWS
 
 __all__ = ["LegacyFilter", "LegacyFilterWarning", "legacy_filters", "legacy_step", "unknown_filter_hint"]
@@ -50,7 +50,7 @@ class LegacyFilterWarning(NMFilterWarning, DeprecationWarning):
 class LegacyFilter:
     """One old filter: ``name`` (MeshLab's GUI name then), ``filter`` (today's pymeshlab filter,
     None when refused or dropped), ``group``, ``versions``, ``params`` (old name → (old type,
-    today's name)) and the columns of :mod:`nm_filters.legacy_table`."""
+    today's name)) and the columns of :mod:`nm_filters.pipelines.legacy_table`."""
 
     name: str
     filter: str | None
@@ -125,7 +125,7 @@ def _enum(entry: LegacyFilter, name: str, param: ET.Element, index: int):
 
 def _value(entry: LegacyFilter, param: ET.Element, lengths: str, current: bool, read_value):
     """(old name, today's name, value, converted) of one ``<Param>`` of an old filter."""
-    from .pymeshlab_params import declared_parameters
+    from ..pymeshlab_params import declared_parameters
     name = param.get("name", "")
     match = next((k for k in entry.params if k.lower() == name.lower()), None)
     if match is None:
@@ -164,18 +164,18 @@ def legacy_step(element: ET.Element, lengths: str, *, read_value, todays_name):
     element : xml.etree.ElementTree.Element
         A ``<filter name=... >`` element with its ``<Param>`` children.
     lengths : {'relative', 'absolute'}
-        How ``RichAbsPerc`` lengths come back (see :func:`nm_filters.mlx.load_mlx`).
+        How ``RichAbsPerc`` lengths come back (see :func:`nm_filters.pipelines.mlx.load_mlx`).
     read_value : callable
         ``read_value(filter_name, param_element, lengths)``, the ``.mlx`` reader's value of a
-        ``<Param>`` (:mod:`nm_filters.mlx` passes its own, which imports this module).
+        ``<Param>`` (:mod:`nm_filters.pipelines.mlx` passes its own, which imports this module).
     todays_name : callable
         The pymeshlab filter a GUI name reads as today, or None
-        (:func:`nm_filters.mlx.python_filter_name`).
+        (:func:`nm_filters.pipelines.mlx.python_filter_name`).
 
     Returns
     -------
     list of Step or None
-        One :class:`~nm_filters.pipeline.Step`, or none for an old filter that does nothing in
+        One :class:`~nm_filters.pipelines.pipeline.Step`, or none for an old filter that does nothing in
         pymeshlab (a warning says so).
 
     Raises

@@ -27,12 +27,12 @@ from pathlib import Path
 import numpy as np
 import pymeshlab
 
-from . import meshset, records
-from .errors import MeshError, ParameterError
-from .kernels import histogram_distances as hd
-from .kernels.noise_fit import CANDIDATES, DEFAULT_RESOLUTION, fit_distribution, frozen_law, parameter_names
-from .kernels.shifts import surface_shifts, vertex_shifts
-from .units import UNITS, resolve_unit
+from .. import meshset, records
+from ..errors import MeshError, ParameterError
+from ..kernels import histogram_distances as hd
+from ..kernels.noise_fit import CANDIDATES, DEFAULT_RESOLUTION, fit_distribution, frozen_law, parameter_names
+from ..kernels.shifts import surface_shifts, vertex_shifts
+from ..filters._units import UNITS, resolve_unit
 
 __all__ = ["Shifts", "NoiseFit", "NoiseComparison", "noise_shifts", "fit_noise", "fit_sample",
            "compare_noise", "box_mismatch", "shift_mismatch", "RANKINGS"]
@@ -128,7 +128,7 @@ class NoiseFit:
 
     def apply(self, ms, *, seed=None):
         """Run the fitted filter on ``ms`` (in place, as the filter does) and return ``ms``."""
-        from .registry import get_spec
+        from ..registry import get_spec
         return get_spec(self.filter).function(ms, **self.parameters, seed=seed)
 
 

@@ -1,4 +1,4 @@
-"""MeshLab ``.mlx`` filter scripts to and from :class:`~nm_filters.pipeline.Pipeline`.
+"""MeshLab ``.mlx`` filter scripts to and from :class:`~nm_filters.pipelines.pipeline.Pipeline`.
 
 An ``.mlx`` file names filters and parameters as MeshLab's GUI does ("Remeshing:
 Isotropic Explicit Remeshing", ``TargetLen``) and freezes every length as an absolute
@@ -6,7 +6,7 @@ value, storing the bounding-box diagonal of the mesh it was recorded on as the
 parameter's ``max``. MeshLab writes only its own filters in it; :func:`load_mlx` also takes an
 nm filter by its name (``<filter name="apply_coord_noise_gaussian">``, for ``nm-meshlabserver``
 scripts; MeshLab cannot read those) and the filter names of MeshLab 1.2–2016.12
-(:mod:`nm_filters.legacy_filters`).
+(:mod:`nm_filters.pipelines.legacy_filters`).
 
 * :func:`load_mlx` maps GUI names to pymeshlab's Python names (the GUI name lowercased,
   non-alphanumerics as ``_``, then pymeshlab's own rename table ``keys.txt``) and refuses
@@ -31,11 +31,11 @@ from pathlib import Path
 
 import pymeshlab
 
-from .errors import NMFilterError, ParameterError, UnknownFilterError
+from ..errors import NMFilterError, ParameterError, UnknownFilterError
 from .legacy_filters import legacy_step, unknown_filter_hint
 from .pipeline import Percent, Pipeline, Step, absolute, percent, pymeshlab_arguments
-from .pymeshlab_params import renames
-from .registry import is_nm_filter, list_filters, pymeshlab_filter_names
+from ..pymeshlab_params import renames
+from ..registry import is_nm_filter, list_filters, pymeshlab_filter_names
 
 __all__ = ["load_mlx", "save_mlx", "python_filter_name"]
 
@@ -142,7 +142,7 @@ def load_mlx(path, *, lengths: str = "relative", seed: int = 0, name: str | None
         gui = element.get("name", "")
         old = (legacy_step(element, lengths, read_value=_read_value, todays_name=python_filter_name)
                if element.tag == "filter" else None)
-        if old is not None:   # a MeshLab 1.2–2016.12 name (nm_filters.legacy_filters)
+        if old is not None:   # a MeshLab 1.2–2016.12 name (nm_filters.pipelines.legacy_filters)
             steps += old
             continue
         python = python_filter_name(gui) if element.tag == "filter" else None
@@ -165,7 +165,7 @@ def load_mlx(path, *, lengths: str = "relative", seed: int = 0, name: str | None
 
 def _reference(reference):
     if reference is not None:
-        from .loading import load
+        from ..loading import load
         return load(reference)
     ms = pymeshlab.MeshSet()
     ms.create_sphere(subdiv=3)
@@ -223,7 +223,7 @@ def save_mlx(pipeline: Pipeline, path, *, variant: str = "", reference=None) -> 
     Examples
     --------
     >>> import tempfile, os
-    >>> from nm_filters.pipeline import Pipeline, Step, percent
+    >>> from nm_filters.pipelines.pipeline import Pipeline, Step, percent
     >>> p = Pipeline.chain([Step("meshing_isotropic_explicit_remeshing",
     ...                          {"iterations": 2, "targetlen": percent(5)})])
     >>> out = save_mlx(p, os.path.join(tempfile.mkdtemp(), "remesh.mlx"))

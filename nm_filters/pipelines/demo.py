@@ -27,15 +27,15 @@ from pathlib import Path
 import numpy as np
 import pymeshlab
 
-from .lazy import lazy_import
+from ..lazy import lazy_import
 from .pipeline import Pipeline, Step
-from .progress import Steps
-from .registry import list_filters
-from .samples import sample_mesh
+from ..progress import Steps
+from ..registry import list_filters
+from ..samples import sample_mesh
 
 # the batch runner and the pipeline files: imported when the demo runs, not for `nm-filters --help`
-batch = lazy_import("nm_filters.batch")
-pipeline_files = lazy_import("nm_filters.pipeline_files")
+batch = lazy_import("nm_filters.pipelines.batch")
+pipeline_files = lazy_import("nm_filters.pipelines.pipeline_files")
 
 __all__ = ["BUNNY", "LIGHT_FACES", "DEMO_PIPELINES", "every_filter_pipeline", "light_bunny", "run_demo",
            "render_demo", "noise_panels", "describe"]
@@ -115,7 +115,7 @@ def run_demo(output_dir="nm-demo", *, mesh=None, seed: int = DEMO_SEED, jobs: in
     Returns
     -------
     dict
-        Pipeline name -> :class:`~nm_filters.batch.BatchSummary`, plus ``"pictures"``: the
+        Pipeline name -> :class:`~nm_filters.pipelines.batch.BatchSummary`, plus ``"pictures"``: the
         PNG paths written.
 
     Examples
@@ -153,7 +153,7 @@ def render_demo(output_dir, mesh=None, *, show_progress: bool = False) -> list[P
     []
     """
     try:
-        from . import render
+        from ..evaluation import render
     except ImportError:
         return []
     output_dir = Path(output_dir)

@@ -57,7 +57,7 @@ def _context(preload: list[str]):
 def _serve(connection, worker, lifeline) -> None:
     """A worker's life: run the tasks it is sent until told to stop or its parent is gone."""
     _die_with_parent(lifeline)
-    from . import meshset
+    from .. import meshset
     try:
         while True:
             try:
@@ -130,7 +130,7 @@ class WorkerSlot:
     def start(self, task) -> None:
         """Send ``task`` to the worker, starting a fresh one if there is none."""
         if self.process is None:
-            context = _context(["pymeshlab", "nm_filters.batch", self.worker.__module__])
+            context = _context(["pymeshlab", "nm_filters.pipelines.batch", self.worker.__module__])
             connection, child = context.Pipe()
             lifeline, self.lifeline = context.Pipe(duplex=False)   # (reader, writer): _die_with_parent
             process = context.Process(target=_serve, args=(child, self.worker, lifeline), daemon=True)

@@ -167,12 +167,12 @@ def _legend(scale: float) -> str:
 
 def benchmark_page(path, *, rows, summary, removal, families, severities, labels, baseline, plots,
                    scale: float) -> Path:
-    """Write the benchmark's ``report.html`` (see :mod:`nm_filters.benchmark`).
+    """Write the benchmark's ``report.html`` (see :mod:`nm_filters.evaluation.benchmark`).
 
     ``rows`` are the benchmark rows (with ``thumbnail``, a path relative to the page),
     ``summary`` and ``removal`` the tables' rows, ``plots`` the plot files relative to the page.
     """
-    from .severity import is_removal_filter
+    from ..severity import is_removal_filter
     node = [f for f in families if not is_removal_filter(f)]
     meshes = list(dict.fromkeys(r["mesh"] for r in rows))
     parts = ["<h1>Denoiser robustness benchmark</h1>",
@@ -286,7 +286,7 @@ def output_figures(jobs_list, *, jobs: int = 1, show_progress: bool = True) -> l
     ``new_holes`` and ``removed_area``.
     """
     from concurrent.futures import ProcessPoolExecutor
-    from .progress import progress
+    from ..progress import progress
     if jobs <= 1 or len(jobs_list) < 2:
         return [_card_data(j) for j in progress(jobs_list, total=len(jobs_list), desc="report",
                                                 enabled=show_progress)]
@@ -307,8 +307,8 @@ def _chain_text(sidecar: dict) -> tuple[str, str]:
 
 def _run_card(name: str, row: dict, run_dir: Path, figures: dict | None, picture: str | None):
     """``(name, HTML)`` of one output's card in the run page (``figures`` None: failed)."""
-    from . import registry
-    from .severity import is_removal_filter
+    from .. import registry
+    from ..severity import is_removal_filter
     if figures is None:
         error = row.get("error", "output missing")
         return name, (f'<div class="card" data-text="{_e((name + " failed " + error).lower())}">'
@@ -359,9 +359,9 @@ def run_page(run_dir, *, inputs=(), jobs: int = 1, show_progress: bool = True) -
     pathlib.Path
         The page.
     """
-    from .batch import find_inputs, read_manifest
-    from .errors import ParameterError
-    from .outputs import file_sha256
+    from ..pipelines.batch import find_inputs, read_manifest
+    from ..errors import ParameterError
+    from ..pipelines.outputs import file_sha256
     run_dir = Path(run_dir)
     manifest = read_manifest(run_dir)
     if not manifest:

@@ -27,11 +27,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ._version import __version__
-from .background import in_background
-from .errors import NMFilterError
-from .records import ground_truth, history
-from .registry import GENERATED_MESHES
+from .._version import __version__
+from ..background import in_background
+from ..errors import NMFilterError
+from ..records import ground_truth, history
+from ..registry import GENERATED_MESHES
 
 __all__ = ["versions", "file_sha256", "save", "save_result", "further_outputs", "check_paths", "check_output_suffix",
            "write_npz", "write_json", "open_new", "sidecar_path", "ground_truth_path", "temporary_of"]

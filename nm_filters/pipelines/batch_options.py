@@ -1,6 +1,6 @@
 """The command-line options of batch runs: ``nm-filters run``, the meshlab scripts and
 ``nm-filters benchmark`` declare them from here, without importing the batch engine
-(:mod:`nm_filters.batch`, which imports the loaders, the pipelines and the worker pool:
+(:mod:`nm_filters.pipelines.batch`, which imports the loaders, the pipelines and the worker pool:
 ≈ 45 ms that every other command would pay just to build its parser).
 """
 
@@ -110,6 +110,6 @@ def _memory_size(text: str) -> int:
 
 
 def limits_from_args(args) -> Limits:
-    """The :class:`~nm_filters.workers.Limits` of parsed :func:`add_limit_arguments` options."""
+    """The :class:`~nm_filters.pipelines.workers.Limits` of parsed :func:`add_limit_arguments` options."""
     return Limits(max_tasks=args.max_tasks_per_worker, task_timeout=args.task_timeout,
                   max_memory=args.max_memory)

@@ -1,6 +1,6 @@
 """The filters of MeshLab 1.3.x–2016.12 (meshlabserver's era) mapped to today's pymeshlab filters.
 
-Data only; :mod:`nm_filters.legacy_filters` reads it. Every row was read from MeshLab's own
+Data only; :mod:`nm_filters.pipelines.legacy_filters` reads it. Every row was read from MeshLab's own
 source history (github cnr-isti-vclab/meshlab: each plugin's ``filterName()`` and
 ``initParameterSet()`` at 2011-02 (1.3.0), 2012-08 (1.3.2), 2014-04 (1.3.3), 2016-02 (1.3.4BETA)
 and tag v2016.12, against tag MeshLab-2025.07) and checked against pymeshlab 2025.7's own

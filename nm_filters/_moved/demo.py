@@ -1,0 +1,7 @@
+"""``nm_filters.demo``: the module's path before the package was grouped by layer; it is
+:mod:`nm_filters.pipelines.demo` now, and this alias keeps old imports working."""
+
+import importlib
+import sys
+
+sys.modules[__name__] = importlib.import_module("nm_filters.pipelines.demo")
