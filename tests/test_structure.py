@@ -206,3 +206,27 @@ def test_filters_written_against_a_target_import_no_pymeshlab_and_call_no_meshse
                   and node.func.attr in methods
                   and getattr(node.func.value, "id", None) != "meshset"}   # the glue's own helpers
         assert not called, f"{name} calls MeshSet methods {sorted(called)}"
+
+
+def test_the_package_root_holds_at_most_sixteen_modules_and_the_layers_are_subpackages():
+    root = sorted(p.name for p in PACKAGE.glob("*.py"))
+    assert len(root) <= 16, root
+    for layer in ("pipelines", "evaluation", "filters", "kernels", "commands", "arrays"):
+        assert (PACKAGE / layer / "__init__.py").exists(), layer
+    assert not [m for m in MODULES if m.startswith("nm_filters.filters._") and
+                any(f"nm_filters.filters.{c}" in GRAPH[m] for c in ("node", "topology", "patch", "sensor"))]
+
+
+def test_the_old_module_paths_still_import_the_moved_modules():
+    code = ("import nm_filters, sys\n"
+            "from nm_filters.pipeline import Pipeline\n"
+            "from nm_filters.pipelines.pipeline import Pipeline as moved\n"
+            "import nm_filters.batch, nm_filters.stats\n"
+            "assert Pipeline is moved and nm_filters.batch is sys.modules['nm_filters.pipelines.batch']\n"
+            "assert nm_filters.stats is sys.modules['nm_filters.evaluation.stats']\n"
+            "print(nm_filters.benchmark.run.__module__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "nm_filters.evaluation.benchmark"
+    aliases = {p.stem for p in (PACKAGE / "_moved").glob("*.py")}
+    assert aliases and all(f"nm_filters.pipelines.{a}" in MODULES or f"nm_filters.evaluation.{a}" in MODULES
+                           for a in aliases)
