@@ -419,3 +419,19 @@ def test_no_custom_attribute_is_made_on_the_users_mesh(name, probability, monkey
         nm_filters.apply_filter(ms, name, **params, **seeded(name, seed))
         nm_filters.ground_truth(ms)
     assert made == []
+
+
+def test_the_discovery_skips_the_filters_helper_modules(tmp_path, monkeypatch):
+    """Helpers of the filters sit beside them in filters/ as ``_name.py``: the discovery
+    imports the filter modules only (a filter module imports the helpers it uses)."""
+    from nm_filters.registry import catalogue
+    package = tmp_path / "nm_test_discovered_filters"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "shift.py").write_text("")
+    (package / "_helpers.py").write_text("raise ImportError('the discovery imported a helper module')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(catalogue, "FILTER_PACKAGE", package.name)
+    monkeypatch.setattr(catalogue, "_loaded", False)
+    catalogue._load_filters()
+    assert f"{package.name}.shift" in sys.modules and f"{package.name}._helpers" not in sys.modules

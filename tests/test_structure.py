@@ -76,7 +76,7 @@ def find_cycle(graph: dict) -> list | None:
 
 
 def test_the_graph_sees_imports_inside_functions():
-    assert "nm_filters.meshset" in GRAPH["nm_filters.registry"]
+    assert "nm_filters.meshset" in GRAPH["nm_filters.registry.catalogue"]
     assert find_cycle({"a": {"b"}, "b": {"a"}}) == ["a", "b", "a"]
 
 
@@ -230,3 +230,13 @@ def test_the_old_module_paths_still_import_the_moved_modules():
     aliases = {p.stem for p in (PACKAGE / "_moved").glob("*.py")}
     assert aliases and all(f"nm_filters.pipelines.{a}" in MODULES or f"nm_filters.evaluation.{a}" in MODULES
                            for a in aliases)
+
+
+def test_no_module_of_the_registry_is_over_350_lines():
+    """The registry is a package of one module a job (issue 20): each says its job in a
+    docstring and none is over 350 lines."""
+    modules = sorted((PACKAGE / "registry").glob("*.py"))
+    assert len(modules) >= 4
+    lengths = {p.name: len(p.read_text(encoding="utf-8").splitlines()) for p in modules}
+    assert {name: n for name, n in lengths.items() if n > 350} == {}
+    assert [p.name for p in modules if ast.get_docstring(ast.parse(p.read_text(encoding="utf-8"))) is None] == []
