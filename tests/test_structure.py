@@ -130,6 +130,7 @@ def test_the_developer_guides_example_filter_runs_as_written():
     guide = (PACKAGE.parent / "docs" / "developer.md").read_text(encoding="utf-8")
     code = guide.split("```python\n", 1)[1].split("```", 1)[0]
     code = code.replace("from .. import", "from nm_filters import").replace("from ..", "from nm_filters.")
+    code = code.replace("from ._", "from nm_filters.filters._")   # the filters' helpers beside them
     code += (
         "\nimport pymeshlab, nm_filters\n"
         "ms = pymeshlab.MeshSet(); ms.create_sphere(subdiv=3)\n"
@@ -240,3 +241,12 @@ def test_no_module_of_the_registry_is_over_350_lines():
     lengths = {p.name: len(p.read_text(encoding="utf-8").splitlines()) for p in modules}
     assert {name: n for name, n in lengths.items() if n > 350} == {}
     assert [p.name for p in modules if ast.get_docstring(ast.parse(p.read_text(encoding="utf-8"))) is None] == []
+
+
+def test_the_module_map_names_every_module():
+    guide = (PACKAGE.parent / "docs" / "developer.md").read_text(encoding="utf-8")
+    layered = [p for p in PACKAGE.glob("*.py")] + [p for sub in ("pipelines", "evaluation", "registry")
+                                                  for p in (PACKAGE / sub).glob("*.py") if p.name != "__init__.py"]
+    layered += [p for p in (PACKAGE / "filters").glob("_*.py") if p.name != "__init__.py"]
+    missing = [str(p.relative_to(PACKAGE)) for p in layered if f"`{p.name}`" not in guide and p.name not in guide]
+    assert not missing, f"docs/developer.md's module map does not name {missing}"
