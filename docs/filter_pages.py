@@ -20,6 +20,7 @@ import numpy as np
 import pymeshlab
 
 import nm_filters
+from nm_filters import arrays
 from nm_filters.evaluation.render import best_view, label_colors, render_meshes, view_rotation
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -149,6 +150,10 @@ def page(name: str, image: str | None, caption: str | None) -> str:
         for level, params in sorted(info["severity"].items()):
             lines += [f"   * - {level}", "     - " + ", ".join(f"``{k}={v!r}``" for k, v in params.items())]
         lines.append("")
+    if info["category"] in arrays.CATEGORIES:
+        lines += ["On plain arrays", "---------------", "",
+                  f"``nm_filters.arrays.{name}(vertices, faces, ...)`` takes the same parameters and returns "
+                  "``vertices, faces, truth`` without a MeshSet (:doc:`../../on_the_fly`).", ""]
     lines += ["Command line", "------------", "", ".. code-block:: bash", "",
               f"   nm-filters describe {name}",
               f"   nm-filters apply {name} in.ply out.ply" + (" --seed 0" if info["random"] else ""), ""]

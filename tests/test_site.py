@@ -17,6 +17,7 @@ from urllib.parse import unquote, urlparse
 import pytest
 
 import nm_filters
+from nm_filters import arrays
 from browser import find_chromium, visit
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -68,6 +69,8 @@ def test_every_filter_has_a_page_with_its_parameters_and_a_picture(site):
         assert re.search(rf'<img [^>]*src="_images/{name}\.png"', text) or \
             re.search(rf'<img [^>]*src="[^"]*{name}\.png"', text), f"{name}: no picture"
         assert (site / "api" / "filters" / "_images").exists() or (site / "_images" / f"{name}.png").exists()
+        if nm_filters.filter_info(name)["category"] in arrays.CATEGORIES:
+            assert f"nm_filters.arrays.{name}(vertices" in text, f"{name}: its array twin is not named"
 
 
 def test_the_python_api_page_documents_every_public_function(site):
