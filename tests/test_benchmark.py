@@ -190,6 +190,15 @@ def test_a_failing_method_or_mesh_is_a_failed_row_and_the_rest_is_done(bench):
     assert len(clean) == 2 and clean[0]["angle_deg"] == clean[1]["angle_deg"] == "0"
 
 
+def test_a_run_whose_every_row_failed_writes_its_tables_and_counts_the_failures(tmp_path):
+    (tmp_path / "bad.obj").write_text("this is not a mesh\n")
+    summary = run([tmp_path / "bad.obj"], tmp_path / "out", families=[GAUSS], severities=[1],
+                  denoisers=[LAPLACE], baseline="none", jobs=1, show_progress=False)
+    assert summary.done == 0 and summary.failed > 0
+    table = read_results(tmp_path / "out" / "summary.csv")
+    assert {r["method"] for r in table} == {"none", LAPLACE} and all(r["mCE"] in ("", "nan") for r in table)
+
+
 def _without_seconds(path):
     """The lines of a results CSV without its `seconds` column (the only value that may differ)."""
     lines = path.read_text().splitlines()

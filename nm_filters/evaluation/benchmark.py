@@ -448,9 +448,11 @@ def _tables(rows, *, families, severities, labels, baseline, meshes):
     rows = [r for r in rows if r["mesh"] in wanted]
     node = [f for f in families if not is_removal_filter(f)]
     errors = mean_errors((r for r in rows if r["family"] in node), metric="angle_deg", meshes=meshes)
-    scores = corruption_errors(errors, baseline=baseline, families=node, severities=severities) if node else {}
-    summary = [{"method": label, **{f"CE_{f}": scores[label]["CE"][f] for f in node},
-                "mCE": scores[label]["mCE"], "relative_mCE": scores[label]["relative_mCE"]}
+    scored = node and any(method == baseline for method, _, _ in errors)   # none, when every row failed
+    scores = corruption_errors(errors, baseline=baseline, families=node, severities=severities) if scored else {}
+    unscored = {"CE": dict.fromkeys(node, math.nan), "mCE": math.nan, "relative_mCE": math.nan}
+    summary = [{"method": label, **{f"CE_{f}": scores.get(label, unscored)["CE"][f] for f in node},
+                "mCE": scores.get(label, unscored)["mCE"], "relative_mCE": scores.get(label, unscored)["relative_mCE"]}
                for label in labels] if node else [{"method": label} for label in labels]
     removal = []
     removal_rows = [r for r in rows if is_removal_filter(r["family"])]
