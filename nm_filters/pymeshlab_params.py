@@ -42,6 +42,7 @@ import math
 import numbers
 import os
 import re
+import subprocess
 import sys
 import tempfile
 from collections.abc import Mapping
@@ -87,7 +88,21 @@ def _kind(text: str) -> str:
 
 
 def _printed(filter_name: str) -> str:
-    """What ``pymeshlab.print_filter_parameter_list`` prints (from C++, on file descriptor 1)."""
+    """What ``pymeshlab.print_filter_parameter_list`` prints (from C++, on file descriptor 1).
+
+    After an expression it failed to parse, pymeshlab prints nothing more for the rest of the
+    process; the list is then read in a fresh process.
+    """
+    text = _printed_here(filter_name)
+    if text.strip():
+        return text
+    done = subprocess.run([sys.executable, "-c", "import sys, pymeshlab; "
+                           "pymeshlab.print_filter_parameter_list(sys.argv[1])", filter_name],
+                          capture_output=True, text=True, timeout=300)
+    return done.stdout
+
+
+def _printed_here(filter_name: str) -> str:
     import pymeshlab
     sys.stdout.flush()
     saved = os.dup(1)

@@ -231,3 +231,16 @@ def test_cli_old_filter_name_prints_a_one_line_warning(tmp_path):
         "'apply_coord_laplacian_smoothing' (2022.2); use the new name"]
     steps = json.loads((tmp_path / "o.ply.json").read_text())["steps"]
     assert [s["filter"] for s in steps] == ["apply_coord_laplacian_smoothing"]
+
+
+def test_the_declared_parameters_are_read_after_pymeshlab_stopped_printing():
+    """After an expression pymeshlab failed to parse it prints nothing more in the process:
+    the declarations then come from a fresh process, not an empty (cached) list."""
+    code = ("import pymeshlab\n"
+            "from nm_filters.pymeshlab_params import declared_parameters\n"
+            "ms = pymeshlab.MeshSet(); ms.create_sphere(subdiv=2)\n"
+            "try:\n    ms.compute_scalar_by_function_per_vertex(q='(vi % 2)')\n"
+            "except pymeshlab.PyMeshLabException:\n    pass\n"
+            "print(sorted(declared_parameters('apply_coord_taubin_smoothing')))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert "stepsmoothnum" in out, out
