@@ -279,10 +279,8 @@ def test_camera_at_look_at_point_is_refused():
     ({"v2_axial_c0": -5.0, "model": "kinect_v2"}, "v2_axial_c0"),
 ])
 def test_bad_parameters_are_refused(params, parameter):
-    # unstamped=False: the kinect_v2 check runs after the normals are recomputed, which stamps
-    # the mesh (its ground truth is the identity; reported in issue 20)
     assert_refused_untouched(nm_filters.apply_coord_noise_depth_sensor, params, parameter,
-                             nm_filters.ParameterError, unstamped=parameter != "v2_axial_c0")
+                             nm_filters.ParameterError)
 
 
 def test_vertices_behind_the_camera_are_refused():

@@ -198,6 +198,13 @@ def apply_coord_noise_depth_sensor(mesh, *, rng, model, viewpoint, camera_positi
     scale = scene_scale if scene_scale is not None else \
         working_distance / float(np.linalg.norm(position - target))
     depth = cam[:, 2] * scale
+    if model == "kinect_v2" and "axial" in components:   # checked before the normals change anything:
+        at_normal_incidence = models.kinect_v2_axial(   # the angle term only adds (v2_axial_angle >= 0)
+            depth, 0.0, c0=constants["v2_axial_c0"], c1=constants["v2_axial_c1"], c2=constants["v2_axial_c2"],
+            angle=constants["v2_axial_angle"])
+        if np.any(at_normal_incidence < 0):
+            raise ParameterError(name, "these kinect_v2 coefficients give a negative σ at "
+                                 f"depth {depth[np.argmin(at_normal_incidence)]:.3g} m", "v2_axial_c0")
     normals, valid = mesh.unit_vertex_normals()
     cosines = np.clip(np.abs(incidence_cosines(vertices, normals, position)), 0.0, 1.0)
     theta = np.where(valid, np.arccos(cosines), 0.0)
@@ -228,9 +235,6 @@ def apply_coord_noise_depth_sensor(mesh, *, rng, model, viewpoint, camera_positi
                     sigma_axial = models.kinect_v2_axial(
                         depth, theta, c0=c["v2_axial_c0"], c1=c["v2_axial_c1"], c2=c["v2_axial_c2"],
                         angle=c["v2_axial_angle"])
-                    if np.any(sigma_axial < 0):
-                        raise ParameterError(name, "these kinect_v2 coefficients give a negative σ at "
-                                             f"depth {depth[np.argmin(sigma_axial)]:.3g} m", "v2_axial_c0")
                 new_depth = depth + rng.standard_normal(depth.size) * sigma_axial
         offsets = vertices - position
         moved = position + offsets * (new_depth / depth)[:, None]
