@@ -47,7 +47,7 @@ __all__ = [
     "set_vertex_selection", "set_face_selection", "vertex_selection", "face_selection",
     "add_vertex_attribute", "add_face_attribute", "vertex_attribute", "face_attribute",
     "dilate_face_selection", "remove_vertices", "remove_selected_faces", "recompute_normals",
-    "as_meshset", "write_face_attribute", "set_face_quality_from_attribute", "referenced_vertices",
+    "as_meshset", "write_face_attribute", "set_face_quality_codes", "referenced_vertices",
     "select_faces_touching_selected_vertices", "remove_temporary_folder",
     "current_mesh_id", "counts", "stored_vertex_normals", "add_mesh", "temporary_mesh",
     "point_cloud_normals", "poisson_surface", "add_cleaned_mesh",
@@ -841,20 +841,38 @@ def write_face_attribute(ms, name: str, values: np.ndarray) -> None:
     ms.compute_new_custom_scalar_attribute_per_face(name=name, expr=stage)
 
 
-def set_face_quality_from_attribute(ms, name: str) -> None:
-    """Copy the scalar per-face custom attribute ``name`` into the face quality (MeshLab's
-    per-face scalar, used by its colour-by-quality filters).
+def set_face_quality_codes(ms, codes: np.ndarray) -> None:
+    """Make the integer ``codes`` (one per face, at least 0) the face quality of the current
+    mesh, exactly and without a custom attribute (pymeshlab never frees one).
+
+    The smallest code is written into every face (``compute_scalar_by_function_per_face``),
+    then for each bit of the rest the faces that have it set are selected
+    (:func:`set_face_selection`, which keeps nothing) and get ``fq + 2**bit`` (``onselected``:
+    the others keep theirs): codes 1-4 take at most two selection writes. The face selection
+    is given back as it was; the vertex selection is left as it is.
 
     Examples
     --------
-    >>> ms = pymeshlab.MeshSet(); ms.create_tetrahedron()
-    >>> add_face_attribute(ms, "demo_q", np.arange(4.0))
-    >>> set_face_quality_from_attribute(ms, "demo_q")
-    >>> ms.current_mesh().face_scalar_array().tolist()
-    [0.0, 1.0, 2.0, 3.0]
+    >>> ms = pymeshlab.MeshSet(); ms.create_sphere(subdiv=1)
+    >>> set_face_quality_codes(ms, np.arange(80) % 4 + 1)
+    >>> ms.current_mesh().face_scalar_array()[:6].tolist(), ms.current_mesh().selected_face_number()
+    ([1.0, 2.0, 3.0, 4.0, 1.0, 2.0], 0)
     """
+    codes = np.asarray(codes, dtype=np.int64)
+    if codes.shape != (ms.current_mesh().face_number(),) or (len(codes) and codes.min() < 0):
+        raise ValueError("face codes must be one integer >= 0 per face")
     _changing(ms)
-    ms.compute_scalar_by_function_per_face(q=name)
+    base = int(codes.min()) if len(codes) else 0
+    ms.compute_scalar_by_function_per_face(q=str(base))
+    rest = codes - base
+    bits = [bit for bit in range(int(rest.max(initial=0)).bit_length()) if (rest >> bit & 1).any()]
+    if not bits:
+        return
+    kept = face_selection(ms)
+    for bit in bits:
+        set_face_selection(ms, rest >> bit & 1 == 1)
+        ms.compute_scalar_by_function_per_face(q=f"fq + {1 << bit}", onselected=True)
+    set_face_selection(ms, kept)
 
 
 # ------------------------------------------------ new meshes: the outputs of generator filters

@@ -61,6 +61,7 @@ from .pymeshlab_params import plain
 
 __all__ = ["VERTEX_INDEX", "CLEAN_COORDS", "FACE_INDEX", "OUTSIDE", "stamp", "stamp_before_first_change",
            "positions_before_change", "record", "history", "original_vertex_index", "clean_positions", "write_attributes",
+           "write_face_fields", "face_field",
            "pymeshlab_filter", "ground_truth", "ground_truth_fields", "register_ground_truth",
            "original_counts", "mesh_record", "own_calls", "is_recorded"]
 
@@ -86,6 +87,8 @@ class MeshRecord:
     ``vertex_index`` / ``face_index`` (original index of each current element, int64) and
     ``clean`` (clean positions by original vertex index) hold the ground truth while it is
     kept here; all three are None once it lives in the mesh's custom attributes.
+    ``face_fields``: further per-face ground truth of the current faces while it is kept
+    here (attribute name -> float64 array, e.g. the NVT classes; :func:`write_face_fields`).
     ``fingerprint`` is the mesh as the last recorded step left it (:func:`_fingerprint`);
     ``lost`` says why the ground truth cannot follow the mesh any more (None while it can).
     """
@@ -97,6 +100,7 @@ class MeshRecord:
     vertex_index: np.ndarray | None = None
     face_index: np.ndarray | None = None
     clean: np.ndarray | None = None
+    face_fields: dict = field(default_factory=dict)
     fingerprint: tuple | None = None
     lost: str | None = None
 
@@ -208,6 +212,7 @@ def _follow_removal(ms, kept_vertices: np.ndarray, kept_faces: np.ndarray) -> No
     if rec is not None and not rec.in_mesh:
         rec.vertex_index = rec.vertex_index[kept_vertices]
         rec.face_index = rec.face_index[kept_faces]
+        rec.face_fields = {name: values[kept_faces] for name, values in rec.face_fields.items()}
 
 
 meshset.before_change.append(_stamp_if_pending)
@@ -270,6 +275,7 @@ def _follow_outside_change(ms, rec: MeshRecord, positions: np.ndarray | None = N
         rec.vertex_index = np.full(v1, -1, dtype=np.int64)   # from now on: all made later
         rec.face_index = np.full(f1, -1, dtype=np.int64)
         rec.clean = None
+        rec.face_fields = {}
     rec.history.append({
         "filter": OUTSIDE, "parameters": {}, "seed": None,
         "info": {"kind": "outside", "changed": changed, "vertices": {"before": v0, "after": v1},
@@ -305,14 +311,16 @@ def stamp(ms, positions: np.ndarray | None = None) -> MeshRecord:
 
 def write_attributes(ms) -> MeshRecord:
     """Stamp the current mesh and write its ground truth into custom attributes
-    (``nm_vertex_index``, ``nm_clean_x/y/z``, ``nm_face_index``), unless they are there.
+    (``nm_vertex_index``, ``nm_clean_x/y/z``, ``nm_face_index``, and the fields of
+    :func:`write_face_fields`, e.g. ``nm_nvt_class``, ``nm_nvt_l1/l2/l3`` of a classified
+    mesh), unless they are there.
 
     Done by itself before a pymeshlab filter that needs them, run through
     :func:`nm_filters.apply_filter` or after :func:`nm_filters.install` (see the module's
     docstring); call it before anything else that should see them or that may add or remove
     elements: a pymeshlab filter called directly without ``install()``, or a filter script
     run with ``apply_filter_script``. The attributes cost 32 bytes per vertex and 8 per face
-    that pymeshlab never frees.
+    (8 more per face field) that pymeshlab never frees.
 
     Examples
     --------
@@ -335,8 +343,47 @@ def write_attributes(ms) -> MeshRecord:
         meshset.add_vertex_attribute(ms, name, clean[:, k])
     if len(faces):
         meshset.add_face_attribute(ms, FACE_INDEX, faces + 1.0)
+    for name, values in rec.face_fields.items():
+        meshset.write_face_attribute(ms, name, values)
     rec.vertex_index = rec.face_index = rec.clean = None
+    rec.face_fields = {}
     return rec
+
+
+def write_face_fields(ms, fields: dict) -> None:
+    """Keep per-face ground truth of the current mesh: ``fields`` maps a custom attribute
+    name to one value per current face (replacing fields of the same name).
+
+    Kept in the record while the rest of the ground truth is, following removals, and
+    written as the custom face attributes of those names by :func:`write_attributes` (or
+    at once, overwriting, when the ground truth lives in the mesh already); read with
+    :func:`face_field`.
+
+    Examples
+    --------
+    >>> import pymeshlab
+    >>> ms = pymeshlab.MeshSet(); ms.create_tetrahedron()
+    >>> write_face_fields(ms, {"nm_demo": np.arange(4.0)})
+    >>> meshset.face_attribute(ms, "nm_demo") is None, face_field(ms, "nm_demo").tolist()
+    (True, [0.0, 1.0, 2.0, 3.0])
+    >>> _ = write_attributes(ms); meshset.face_attribute(ms, "nm_demo").tolist()
+    [0.0, 1.0, 2.0, 3.0]
+    """
+    rec = stamp(ms)
+    if rec.in_mesh:
+        for name, values in fields.items():
+            meshset.write_face_attribute(ms, name, values)
+        return
+    rec.face_fields.update({name: np.array(values, dtype=np.float64) for name, values in fields.items()})
+
+
+def face_field(ms, name: str) -> np.ndarray | None:
+    """The per-face ground truth ``name`` of the current mesh (:func:`write_face_fields`),
+    from the record or the mesh's custom attribute; None if it has neither."""
+    rec = _lookup(ms)
+    if rec is not None and name in rec.face_fields:
+        return rec.face_fields[name].copy()
+    return meshset.face_attribute(ms, name)
 
 
 @contextlib.contextmanager

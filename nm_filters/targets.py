@@ -19,8 +19,9 @@ Writes
     ``write_vertex_coordinates(coordinates)``; ``select_vertices(mask)`` (and the faces
     touching them); ``select_faces(mask, clear_vertex_selection)``;
     ``set_vertex_selection(mask)``; ``grow_faces_by_vertex(mask, rings)``;
-    ``remove_vertices(mask)``; ``remove_faces(mask)``; ``write_face_attribute(name,
-    values)``; ``set_face_quality_from_attribute(name)``; ``add_cluster_centers(indices)``.
+    ``remove_vertices(mask)``; ``remove_faces(mask)``; ``set_face_quality_codes(codes)``;
+    ``write_face_fields(fields)`` (per-face ground truth, attribute name -> values);
+    ``add_cluster_centers(indices)``.
 """
 
 from __future__ import annotations
@@ -119,11 +120,13 @@ class MeshSetTarget:
         meshset.set_face_selection(self.ms, mask)
         meshset.remove_selected_faces(self.ms)
 
-    def write_face_attribute(self, name: str, values: np.ndarray) -> None:
-        meshset.write_face_attribute(self.ms, name, values)
+    def set_face_quality_codes(self, codes: np.ndarray) -> None:
+        meshset.set_face_quality_codes(self.ms, codes)
 
-    def set_face_quality_from_attribute(self, name: str) -> None:
-        meshset.set_face_quality_from_attribute(self.ms, name)
+    def write_face_fields(self, fields: dict) -> None:
+        """Per-face ground truth, kept in the record (custom attributes only when the ground
+        truth goes into the mesh: :func:`nm_filters.records.write_face_fields`)."""
+        records.write_face_fields(self.ms, fields)
 
     def add_cluster_centers(self, key: str, indices: list) -> None:
         """Record the original indices of cluster centres chosen on the mesh (its ground truth)."""

@@ -142,7 +142,7 @@ def test_list_summaries_are_whole_sentences(capsys):
     assert main(["list"]) == 0
     lines = capsys.readouterr().out.splitlines()
     nvt = next(line for line in lines if line.startswith("compute_scalar_nvt_class_per_face"))
-    assert nvt.endswith("by its normal voting tensor, into the face quality and face attributes.")
+    assert nvt.endswith("by its normal voting tensor, into the face quality.")
     assert all(line.rstrip().endswith((".", ")")) for line in lines)
 
 

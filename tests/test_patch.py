@@ -59,20 +59,67 @@ def test_flat_plane_is_all_plane():
     np.testing.assert_allclose(gt["nvt_eigenvalues"], np.tile([1.0, 0, 0], (len(gt["nvt_class"]), 1)), atol=1e-9)
 
 
-def test_fine_sphere_is_plane_and_class_goes_to_quality_and_attributes():
+def test_fine_sphere_is_plane_and_class_goes_to_quality_and_ground_truth():
     ms = sphere(5)
     CLASSIFY(ms)
     mesh = ms.current_mesh()
     codes = classes(ms)
     assert codes.shape == (20480,) and (codes == nvt.PLANE).all()
     np.testing.assert_array_equal(mesh.face_scalar_array(), codes)
-    np.testing.assert_array_equal(mesh.face_custom_scalar_attribute_array("nm_nvt_class"), codes)
-    ev = np.column_stack([mesh.face_custom_scalar_attribute_array(f"nm_nvt_l{k}") for k in (1, 2, 3)])
-    np.testing.assert_array_equal(ev, nm_filters.ground_truth(ms)["nvt_eigenvalues"])
+    ev = nm_filters.ground_truth(ms)["nvt_eigenvalues"]
     assert np.all(ev[:, 0] >= ev[:, 1]) and np.all(ev[:, 1] >= ev[:, 2]) and np.all(ev[:, 2] >= 0)
     np.testing.assert_allclose(np.linalg.norm(ev, axis=1), 1.0)
     info = nm_filters.history(ms)[-1]["info"]
     assert info["class_counts"] == {"plane": 20480, "edge": 0, "corner": 0, "transitional": 0}
+
+
+NVT_ATTRIBUTES = ("nm_nvt_class", "nm_nvt_l1", "nm_nvt_l2", "nm_nvt_l3")
+
+
+def test_classification_makes_no_attribute_and_the_opt_in_writes_the_four(bunny_path):
+    """pymeshlab never frees a custom attribute: the classes stay in the record (exact face
+    quality by selections, no attribute) until ``write_ground_truth_attributes`` asks."""
+    ms = load(bunny_path)
+    selected = np.zeros(ms.current_mesh().face_number(), dtype=bool)
+    selected[::7] = True
+    meshset.set_face_selection(ms, selected)
+    normals = ms.current_mesh().vertex_normal_matrix().copy()
+    CLASSIFY(ms)
+    mesh = ms.current_mesh()
+    assert all(meshset.face_attribute(ms, name) is None for name in NVT_ATTRIBUTES)
+    gt = nm_filters.ground_truth(ms)
+    assert set(np.unique(gt["nvt_class"]).tolist()) == {1, 2, 3, 4}   # every class: both selection bits
+    np.testing.assert_array_equal(mesh.face_scalar_array(), gt["nvt_class"])
+    np.testing.assert_array_equal(meshset.face_selection(ms), selected)   # given back as it was
+    assert meshset.vertex_selection(ms).sum() == 0
+    np.testing.assert_array_equal(mesh.vertex_normal_matrix(), normals)
+    nm_filters.write_ground_truth_attributes(ms)
+    np.testing.assert_array_equal(meshset.face_attribute(ms, "nm_nvt_class"), gt["nvt_class"])
+    np.testing.assert_array_equal(np.column_stack([meshset.face_attribute(ms, n) for n in NVT_ATTRIBUTES[1:]]),
+                                  gt["nvt_eigenvalues"])
+    after = nm_filters.ground_truth(ms)
+    for key in ("nvt_class", "nvt_eigenvalues"):
+        np.testing.assert_array_equal(after[key], gt[key])
+
+
+def test_classes_follow_removals_in_the_record_and_through_pymeshlab_steps(bunny_path):
+    ms = load(bunny_path)
+    CLASSIFY(ms)
+    gt = nm_filters.ground_truth(ms)
+    nm_filters.meshing_remove_random_faces(ms, probability=0.3, seed=3)
+    kept = nm_filters.ground_truth(ms)
+    survivors = kept["face_index"]
+    np.testing.assert_array_equal(kept["nvt_class"], gt["nvt_class"][survivors])
+    np.testing.assert_array_equal(kept["nvt_eigenvalues"], gt["nvt_eigenvalues"][survivors])
+    assert meshset.face_attribute(ms, "nm_nvt_class") is None
+    nm_filters.apply_filter(ms, "meshing_isotropic_explicit_remeshing", iterations=1)   # into attributes
+    remeshed = nm_filters.ground_truth(ms)
+    old = remeshed["face_index"] >= 0
+    assert len(old) != len(survivors) and old.all()   # the remesher's faces inherit both
+    np.testing.assert_array_equal(remeshed["nvt_class"][old], gt["nvt_class"][remeshed["face_index"][old]])
+    CLASSIFY(ms, c1=0.0)   # classified again with the ground truth in the mesh: overwritten
+    assert (classes(ms) != nvt.PLANE).all()
+    np.testing.assert_array_equal(meshset.face_attribute(ms, "nm_nvt_class"), classes(ms))
 
 
 def _cube_regions(ms):

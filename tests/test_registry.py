@@ -388,12 +388,10 @@ def test_parameter_help_carries_no_benchmark_figures(name):
 
 #: the categories whose filters must be flat in memory in one process (issue 19)
 FLAT_CATEGORIES = ("node", "topology", "patch", "sensor", "denoise")
-#: the nm filter whose output *is* custom attributes (``nm_nvt_class``, ``nm_nvt_l1..3``)
-ATTRIBUTE_OUTPUT = {"compute_scalar_nvt_class_per_face"}
 
 
 def flat_cases():
-    for name in [n for c in FLAT_CATEGORIES for n in nm_filters.list_filters(c) if n not in ATTRIBUTE_OUTPUT]:
+    for name in [n for c in FLAT_CATEGORIES for n in nm_filters.list_filters(c)]:
         has_probability = any(p.name == "probability" for p in get_spec(name).params)
         yield from ((name, p) for p in ((0.05, 0.5) if has_probability else (None,)))
 

@@ -140,11 +140,12 @@ class ArrayTarget:
         self.kept_faces = kept_faces
         self.kept_vertices = referenced_vertices(self._faces[kept_faces], len(self.vertices))
 
-    def write_face_attribute(self, name: str, values: np.ndarray) -> None:
-        self.face_attributes[name] = np.asarray(values, dtype=np.float64)
+    def set_face_quality_codes(self, codes: np.ndarray) -> None:
+        self.face_attributes["quality"] = np.asarray(codes, dtype=np.float64)
 
-    def set_face_quality_from_attribute(self, name: str) -> None:
-        self.face_attributes["quality"] = self.face_attributes[name]
+    def write_face_fields(self, fields: dict) -> None:
+        self.face_attributes.update({name: np.asarray(values, dtype=np.float64)
+                                     for name, values in fields.items()})
 
     def add_cluster_centers(self, key: str, indices: list) -> None:
         self.extra[key] = np.array(indices, dtype=np.int64)

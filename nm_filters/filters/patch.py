@@ -2,8 +2,9 @@
 (Noisemaker 3D, "patch noise"; see :mod:`nm_filters.kernels.patch` for the tensor).
 
 * ``compute_scalar_nvt_class_per_face`` classifies every face as Plane (1), Edge (2),
-  Corner (3) or Transitional (4) and writes the class into the face quality and the
-  face attribute ``nm_nvt_class``, the normalised eigenvalues into ``nm_nvt_l1/l2/l3``;
+  Corner (3) or Transitional (4) and writes the class into the face quality; the class
+  and the normalised eigenvalues are ground truth (``nvt_class``, ``nvt_eigenvalues``),
+  the face attributes ``nm_nvt_class``, ``nm_nvt_l1/l2/l3`` only on request;
 * ``compute_selection_patch_by_nvt_class`` picks each face of the chosen classes with
   probability ``probability`` and grows the picked set by ``grow_rings`` rings;
 * ``meshing_remove_nvt_patches`` makes the same selection and removes those faces (and
@@ -18,11 +19,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import meshset
 from ..errors import ParameterError
 from ..kernels.patch import CLASS_NAMES, DEFAULT_THRESHOLDS, classify_eigenvalues, grow_face_mask, \
     nvt_eigenvalues
-from ..records import register_ground_truth
+from ..records import face_field, register_ground_truth
 from ..registry import Choice, Float, Int, Levels, Seed, Subset
 from ..selection_pairs import register_pair
 from ..targets import register_on_target
@@ -93,7 +93,7 @@ def _grown(mesh, seeds, grow_rings, grow_mode):
                     requires_faces=True, params=_tensor_params())
 def compute_scalar_nvt_class_per_face(mesh, *, rings, sigma, unit, c1, c2, c3, c4, c5):
     """Classify every face as Plane (1), Edge (2), Corner (3) or Transitional (4) by its
-    normal voting tensor, into the face quality and face attributes.
+    normal voting tensor, into the face quality.
 
     For face i, every face j within ``rings`` vertex rings votes with its unit normal
     reflected about the plane orthogonal to c′ = c_j − c_i (centroids), weighted by
@@ -106,12 +106,15 @@ def compute_scalar_nvt_class_per_face(mesh, *, rings, sigma, unit, c1, c2, c3, c
     thresholds (the voted normals of faces offset along the crease leave the crease's
     normal plane), Edge catches creases of about 20°–30°; see docs/patch_noise.md.
 
-    Acts on the current mesh in place (geometry and topology untouched) and returns the
-    same MeshSet. Writes the class into the face quality (MeshLab's per-face scalar: colour
-    by it with ``compute_color_from_scalar_per_face``) and into the face attribute
-    ``nm_nvt_class``, the eigenvalues into ``nm_nvt_l1``, ``nm_nvt_l2``, ``nm_nvt_l3``
-    (overwritten on a second run); :func:`nm_filters.ground_truth` returns them as
-    ``nvt_class`` and ``nvt_eigenvalues``.
+    Acts on the current mesh in place (geometry, topology, selections and normals
+    untouched) and returns the same MeshSet. Writes the class into the face quality
+    (MeshLab's per-face scalar: colour by it with ``compute_color_from_scalar_per_face``);
+    :func:`nm_filters.ground_truth` returns the classes and eigenvalues as ``nvt_class`` and
+    ``nvt_eigenvalues`` (overwritten on a second run), and they follow later removals. No
+    custom attribute is made (pymeshlab never frees one: docs/memory.md); they become the
+    face attributes ``nm_nvt_class`` and ``nm_nvt_l1``, ``nm_nvt_l2``, ``nm_nvt_l3`` with the
+    rest of the ground truth, by :func:`nm_filters.write_ground_truth_attributes` or before
+    a pymeshlab filter that needs them (e.g. ``q="nm_nvt_l3"``).
 
     Examples
     --------
@@ -123,10 +126,9 @@ def compute_scalar_nvt_class_per_face(mesh, *, rings, sigma, unit, c1, c2, c3, c
     """
     eigenvalues, codes, length = _classes(mesh, "compute_scalar_nvt_class_per_face", rings=rings,
                                           sigma=sigma, unit=unit, c1=c1, c2=c2, c3=c3, c4=c4, c5=c5)
-    mesh.write_face_attribute(CLASS_ATTRIBUTE, codes.astype(np.float64))
-    for k, name in enumerate(EIGENVALUE_ATTRIBUTES):
-        mesh.write_face_attribute(name, eigenvalues[:, k])
-    mesh.set_face_quality_from_attribute(CLASS_ATTRIBUTE)
+    mesh.set_face_quality_codes(codes)
+    mesh.write_face_fields({CLASS_ATTRIBUTE: codes, **{name: eigenvalues[:, k]
+                                                       for k, name in enumerate(EIGENVALUE_ATTRIBUTES)}})
     return {"unit_length": length, "sigma_length": sigma * length, "class_counts": _class_shares(codes)}
 
 
@@ -197,7 +199,7 @@ compute_selection_patch_by_nvt_class, meshing_remove_nvt_patches = register_pair
 def _nvt_ground_truth(ms) -> dict:
     """``nvt_class`` (m,) int8 (0 for faces made after the classification) and
     ``nvt_eigenvalues`` (m, 3), when the mesh has been classified."""
-    return nvt_ground_truth(lambda name: meshset.face_attribute(ms, name))
+    return nvt_ground_truth(lambda name: face_field(ms, name))
 
 
 def nvt_ground_truth(face_attribute) -> dict:
