@@ -336,7 +336,7 @@ def compute_scalar_nvt_class_per_face(
     c4: float = 0.01,
     c5: float = 0.05,
 ) -> pymeshlab.MeshSet:
-    """Classify every face as Plane (1), Edge (2), Corner (3) or Transitional (4) by its normal voting tensor, into the face quality and face attributes."""
+    """Classify every face as Plane (1), Edge (2), Corner (3) or Transitional (4) by its normal voting tensor, into the face quality."""
 
 
 def compute_selection_occluded_vertices(
