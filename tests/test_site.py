@@ -17,6 +17,7 @@ from urllib.parse import unquote, urlparse
 import pytest
 
 import nm_filters
+from nm_filters import arrays
 from browser import find_chromium, visit
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,7 +27,7 @@ pytest.importorskip("sphinx", reason="the docs extra is not installed (pip insta
 pytest.importorskip("sphinx_gallery", reason="the docs extra is not installed (pip install '.[docs]')")
 
 PUBLIC_API = ["apply_filter", "corrupt", "ground_truth", "history", "load", "install", "uninstall", "sample_mesh",
-              "benchmark.run", "pipeline.Pipeline", "pipeline.Step"]
+              "evaluation.benchmark.run", "pipelines.pipeline.Pipeline", "pipelines.pipeline.Step"]
 
 
 @pytest.fixture(scope="module")
@@ -68,6 +69,8 @@ def test_every_filter_has_a_page_with_its_parameters_and_a_picture(site):
         assert re.search(rf'<img [^>]*src="_images/{name}\.png"', text) or \
             re.search(rf'<img [^>]*src="[^"]*{name}\.png"', text), f"{name}: no picture"
         assert (site / "api" / "filters" / "_images").exists() or (site / "_images" / f"{name}.png").exists()
+        if nm_filters.filter_info(name)["category"] in arrays.CATEGORIES:
+            assert f"nm_filters.arrays.{name}(vertices" in text, f"{name}: its array twin is not named"
 
 
 def test_the_python_api_page_documents_every_public_function(site):

@@ -76,7 +76,7 @@ def find_cycle(graph: dict) -> list | None:
 
 
 def test_the_graph_sees_imports_inside_functions():
-    assert "nm_filters.meshset" in GRAPH["nm_filters.registry"]
+    assert "nm_filters.meshset" in GRAPH["nm_filters.registry.catalogue"]
     assert find_cycle({"a": {"b"}, "b": {"a"}}) == ["a", "b", "a"]
 
 
@@ -85,7 +85,7 @@ def test_no_import_cycle_in_the_package():
 
 
 def test_batch_does_not_import_the_command_line():
-    assert "nm_filters.cli" not in GRAPH["nm_filters.batch"]
+    assert "nm_filters.cli" not in GRAPH["nm_filters.pipelines.batch"]
 
 
 def test_kernels_never_import_pymeshlab_or_the_glue():
@@ -112,7 +112,7 @@ def test_import_is_light_and_filters_load_when_first_used():
 def test_the_command_line_imports_nothing_heavy_to_apply_node_noise(tmp_path):
     """Not scipy, nor the batch engine and its worker pool, nor importlib.metadata (the
     sidecar's versions are read from the METADATA files)."""
-    heavy = ("scipy", "numba", "nm_filters.batch", "nm_filters.workers", "nm_filters.pipeline_files",
+    heavy = ("scipy", "numba", "nm_filters.pipelines.batch", "nm_filters.pipelines.workers", "nm_filters.pipelines.pipeline_files",
              "multiprocessing", "importlib.metadata")
     code = ("import sys; from nm_filters.cli import main; "
             f"main(['apply', 'apply_coord_noise_gaussian', {str(BUNNY)!r}, {str(tmp_path / 'o.ply')!r}, "
@@ -130,6 +130,7 @@ def test_the_developer_guides_example_filter_runs_as_written():
     guide = (PACKAGE.parent / "docs" / "developer.md").read_text(encoding="utf-8")
     code = guide.split("```python\n", 1)[1].split("```", 1)[0]
     code = code.replace("from .. import", "from nm_filters import").replace("from ..", "from nm_filters.")
+    code = code.replace("from ._", "from nm_filters.filters._")   # the filters' helpers beside them
     code += (
         "\nimport pymeshlab, nm_filters\n"
         "ms = pymeshlab.MeshSet(); ms.create_sphere(subdiv=3)\n"
@@ -189,9 +190,9 @@ def test_filter_modules_leave_the_meshset_to_the_glue_module():
     assert {name: found for name, found in uses.items() if found} == {}
 
 
-#: filter modules written against a target (nm_filters/targets.py): no MeshSet in them
+#: filter modules written against a target (nm_filters/filters/_targets.py): no MeshSet in them
 TARGET_MODULES = ["nm_filters.filters.node", "nm_filters.filters.topology", "nm_filters.filters.patch",
-                  "nm_filters.filters.sensor", "nm_filters.selection_pairs", "nm_filters.arrays",
+                  "nm_filters.filters.sensor", "nm_filters.filters._selection_pairs", "nm_filters.arrays",
                   "nm_filters.arrays._target"]
 
 
@@ -206,3 +207,46 @@ def test_filters_written_against_a_target_import_no_pymeshlab_and_call_no_meshse
                   and node.func.attr in methods
                   and getattr(node.func.value, "id", None) != "meshset"}   # the glue's own helpers
         assert not called, f"{name} calls MeshSet methods {sorted(called)}"
+
+
+def test_the_package_root_holds_at_most_sixteen_modules_and_the_layers_are_subpackages():
+    root = sorted(p.name for p in PACKAGE.glob("*.py"))
+    assert len(root) <= 16, root
+    for layer in ("pipelines", "evaluation", "filters", "kernels", "commands", "arrays"):
+        assert (PACKAGE / layer / "__init__.py").exists(), layer
+    assert not [m for m in MODULES if m.startswith("nm_filters.filters._") and
+                any(f"nm_filters.filters.{c}" in GRAPH[m] for c in ("node", "topology", "patch", "sensor"))]
+
+
+def test_the_old_module_paths_still_import_the_moved_modules():
+    code = ("import nm_filters, sys\n"
+            "from nm_filters.pipeline import Pipeline\n"
+            "from nm_filters.pipelines.pipeline import Pipeline as moved\n"
+            "import nm_filters.batch, nm_filters.stats\n"
+            "assert Pipeline is moved and nm_filters.batch is sys.modules['nm_filters.pipelines.batch']\n"
+            "assert nm_filters.stats is sys.modules['nm_filters.evaluation.stats']\n"
+            "print(nm_filters.benchmark.run.__module__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "nm_filters.evaluation.benchmark"
+    aliases = {p.stem for p in (PACKAGE / "_moved").glob("*.py")}
+    assert aliases and all(f"nm_filters.pipelines.{a}" in MODULES or f"nm_filters.evaluation.{a}" in MODULES
+                           for a in aliases)
+
+
+def test_no_module_of_the_registry_is_over_350_lines():
+    """The registry is a package of one module a job (issue 20): each says its job in a
+    docstring and none is over 350 lines."""
+    modules = sorted((PACKAGE / "registry").glob("*.py"))
+    assert len(modules) >= 4
+    lengths = {p.name: len(p.read_text(encoding="utf-8").splitlines()) for p in modules}
+    assert {name: n for name, n in lengths.items() if n > 350} == {}
+    assert [p.name for p in modules if ast.get_docstring(ast.parse(p.read_text(encoding="utf-8"))) is None] == []
+
+
+def test_the_module_map_names_every_module():
+    guide = (PACKAGE.parent / "docs" / "developer.md").read_text(encoding="utf-8")
+    layered = [p for p in PACKAGE.glob("*.py")] + [p for sub in ("pipelines", "evaluation", "registry")
+                                                  for p in (PACKAGE / sub).glob("*.py") if p.name != "__init__.py"]
+    layered += [p for p in (PACKAGE / "filters").glob("_*.py") if p.name != "__init__.py"]
+    missing = [str(p.relative_to(PACKAGE)) for p in layered if f"`{p.name}`" not in guide and p.name not in guide]
+    assert not missing, f"docs/developer.md's module map does not name {missing}"
