@@ -636,9 +636,18 @@ def test_nm_filters_run_on_the_issues_old_script_records_todays_names(tmp_path, 
     assert sidecar["faces"] == 4 * 28086   # halved (56172 → 28086), then one butterfly pass
 
 
-@pytest.mark.parametrize("name", sorted(n for n, e in TABLE.items() if e.same))
+@pytest.mark.parametrize("name", sorted(n for n, e in TABLE.items() if e.same and not e.note))
 def test_a_name_read_as_today_loads_without_warning(name, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error", LegacyFilterWarning)
         steps = load_mlx(script(tmp_path, old_filter(name))).variants[""]
     assert [s.filter for s in steps] == [TABLE[name].filter]
+
+
+def test_a_name_whose_meaning_changed_runs_today_s_filter_and_says_so(tmp_path):
+    """2016.12's 'Subdivision Surfaces: Catmull-Clark' was a linear 4-8 refinement; the same
+    name now runs a true Catmull-Clark: it runs as today, with one warning that says so."""
+    name = "Subdivision Surfaces: Catmull-Clark"
+    with pytest.warns(LegacyFilterWarning, match="not the same algorithm") as seen:
+        steps = load_mlx(script(tmp_path, old_filter(name))).variants[""]
+    assert len(seen) == 1 and [s.filter for s in steps] == ["meshing_surface_subdivision_catmull_clark"]

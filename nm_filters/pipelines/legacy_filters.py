@@ -188,7 +188,12 @@ def legacy_step(element: ET.Element, lengths: str, *, read_value, todays_name):
     """
     from .pipeline import Step
     entry = legacy_filters().get(element.get("name", ""))
-    if entry is None or entry.same:
+    if entry is None:
+        return None
+    if entry.same:   # read as today; a name whose meaning changed says so
+        if entry.note:
+            warn(entry.name, f"the name of a MeshLab {entry.versions} filter runs today's {entry.filter!r}: "
+                 f"{entry.note}", category=LegacyFilterWarning)
         return None
     if entry.refuse:
         raise UnknownFilterError(entry.name, f"MeshLab {entry.versions} filter without a faithful successor: "
