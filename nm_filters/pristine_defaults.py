@@ -44,6 +44,7 @@ from pathlib import Path
 from typing import Iterable, Mapping
 
 from .errors import NMFilterError, NMFilterWarning, warn
+from .lazy import installed_version
 
 __all__ = ["TABLES", "table_path", "table", "defaults", "arguments", "complete", "read_processes",
            "build_table", "MissingTableWarning"]
@@ -59,8 +60,8 @@ class MissingTableWarning(NMFilterWarning):
 
 @lru_cache(maxsize=1)
 def pymeshlab_version() -> str:
-    """The installed pymeshlab's version, read without importing it: from the name of its
-    ``pymeshlab-<version>.dist-info`` folder, else ``importlib.metadata`` (≈ 15 ms more).
+    """The installed pymeshlab's version, read without importing it
+    (:func:`nm_filters.lazy.installed_version`).
 
     Examples
     --------
@@ -68,12 +69,7 @@ def pymeshlab_version() -> str:
     >>> pymeshlab_version() == metadata.version("pymeshlab")
     True
     """
-    from .samples import pymeshlab_folder
-    found = list(pymeshlab_folder().parent.glob("pymeshlab-*.dist-info"))
-    if len(found) == 1:
-        return found[0].name[len("pymeshlab-"):-len(".dist-info")]
-    from importlib import metadata
-    return metadata.version("pymeshlab")
+    return installed_version("pymeshlab")
 
 
 def table_path(version: str | None = None) -> Path:

@@ -14,9 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import importlib.util
 import io
-import itertools
 import json
 import os
 import platform
@@ -30,6 +28,7 @@ import numpy as np
 from .._version import __version__
 from ..background import in_background
 from ..errors import NMFilterError
+from ..lazy import installed_version
 from ..records import ground_truth, history
 from ..registry import GENERATED_MESHES
 
@@ -50,38 +49,6 @@ def versions() -> dict:
     """
     return {"nm_filters": __version__, "pymeshlab": installed_version("pymeshlab"), "numpy": np.__version__,
             "scipy": installed_version("scipy"), "python": platform.python_version()}
-
-
-def installed_version(name: str) -> str:
-    """The installed version of the distribution that provides the top-level package ``name``
-    (``"unknown"`` when none does), without importing the package.
-
-    Read from the ``Version:`` line of the wheel's ``<name>-<version>.dist-info/METADATA``
-    beside the package (the usual layout; its ``Name:`` must be ``name``);
-    ``importlib.metadata`` (whose import alone costs ≈ 15 ms of every one-mesh command)
-    only where that is not found.
-
-    Examples
-    --------
-    >>> installed_version("numpy") == np.__version__, installed_version("no_such_package")
-    (True, 'unknown')
-    """
-    spec = importlib.util.find_spec(name)
-    found = list(Path(spec.origin).parent.parent.glob(f"{name}-*.dist-info/METADATA")) \
-        if spec is not None and spec.origin else []
-    if len(found) == 1:
-        fields = {}
-        with contextlib.suppress(OSError), open(found[0], encoding="utf-8") as handle:
-            for line in itertools.islice(handle, 32):   # Metadata-Version, Name, Version, ...
-                key, _, value = line.partition(":")
-                fields.setdefault(key, value.strip())
-        if re.sub(r"[-_.]+", "_", fields.get("Name", "")).lower() == name.lower() and fields.get("Version"):
-            return fields["Version"]
-    from importlib import metadata
-    try:
-        return metadata.version(name)
-    except metadata.PackageNotFoundError:
-        return "unknown"
 
 
 def file_sha256(path) -> str:
