@@ -8,6 +8,8 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +17,7 @@ import pymeshlab
 import pytest
 
 import nm_filters
-from nm_filters import meshset, records
+from nm_filters import background, meshset, records
 from nm_filters.background import in_background
 from nm_filters.errors import MeshError
 from nm_filters.randomness import child_seed, resolve_seed
@@ -103,6 +105,39 @@ def test_in_background_returns_the_value_or_raises_the_error():
     assert in_background(sum, [1, 2, 3])() == 6
     with pytest.raises(ZeroDivisionError):
         in_background(lambda: 1 / 0)()
+
+
+def _background_threads() -> list:
+    return [t for t in threading.enumerate() if t.name == "nm_filters-background"]
+
+
+def test_in_background_keeps_two_idle_threads_and_runs_many_at_once():
+    barrier = threading.Barrier(6)             # five computations and this thread wait for each other:
+    waits = [in_background(barrier.wait, 10) for _ in range(5)]
+    barrier.wait(10)                           # broken (an error) unless all five run at once
+    assert len({wait() for wait in waits}) == 5
+    for _ in range(100):                       # the extra threads end, two stay for the next call
+        if len(_background_threads()) <= background.KEPT_THREADS:
+            break
+        time.sleep(0.01)
+    assert len(_background_threads()) == background.KEPT_THREADS
+    assert [in_background(int, "7")() for _ in range(50)] == [7] * 50
+    assert len(_background_threads()) == background.KEPT_THREADS   # reused, none started
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
+def test_in_background_works_in_a_forked_child():
+    in_background(int, 1)()                    # the parent has an idle thread
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:                               # the child: its parent's thread is not there
+        try:
+            os.write(write, b"ok" if in_background(sum, [2, 3])() == 5 else b"no")
+        finally:
+            os._exit(0)
+    os.close(write)
+    os.waitpid(pid, 0)
+    assert os.read(read, 2) == b"ok"
 
 
 def test_unit_in_background_equals_the_direct_unit_and_raises_up_front():

@@ -162,16 +162,16 @@ def _arrays(name: str, vertices, faces) -> tuple[np.ndarray, np.ndarray]:
         f = np.asarray(faces)
     except (TypeError, ValueError) as error:
         raise MeshError(name, f"the vertices and faces must be arrays: {error}") from None
-    if v.ndim != 2 or v.shape[1] != 3 or not (np.issubdtype(v.dtype, np.floating)
-                                              or np.issubdtype(v.dtype, np.integer)):
+    if v.ndim != 2 or v.shape[1] != 3 or v.dtype.kind not in "fiu":
         raise MeshError(name, f"vertices must be an (n, 3) array of numbers, got shape {v.shape} "
                         f"of {v.dtype}")
     if f.size == 0:
         f = np.empty((0, 3), dtype=np.int64)
-    if f.ndim != 2 or f.shape[1] != 3 or not np.issubdtype(f.dtype, np.integer):
+    if f.ndim != 2 or f.shape[1] != 3 or f.dtype.kind not in "iu":
         raise MeshError(name, f"faces must be an (m, 3) array of vertex indices, got shape {f.shape} "
                         f"of {f.dtype}")
-    if len(f) and (f.min() < 0 or f.max() >= len(v)):
+    # one pass: read as unsigned, a negative index is larger than any vertex count
+    if len(f) and int(f.view(f.dtype.str.replace("i", "u")).max()) >= len(v):
         raise MeshError(name, f"faces refer to vertex {int(f.min() if f.min() < 0 else f.max())}; "
                         f"the mesh has {len(v)} vertices (0..{len(v) - 1})")
     v = np.ascontiguousarray(v, dtype=np.float64).view()

@@ -17,15 +17,16 @@ import numpy as np
 from ..kernels.geometry import unit_rows
 from ..kernels.topology import faces_touching, referenced_vertices
 from ..lazy import lazy_import
-from ..filters._units import resolve_unit, resolve_unit_in_background
+from ..background import in_background
+from ..filters._units import resolve_unit
 
 loops = lazy_import("nm_filters.kernels.array_loops")   # numba: compiled (or loaded) at first use
 
 __all__ = ["ArrayTarget"]
 
-#: meshes with at least this many faces measure ℓ on a second thread (below, starting the
-#: thread costs more than it saves)
-_BACKGROUND_FACES = 100_000
+#: meshes with at least this many faces measure ℓ on a second thread (below, handing it
+#: over, about 15–80 µs, costs more than it saves)
+_BACKGROUND_FACES = 8_000
 
 
 class ArrayTarget:
@@ -77,9 +78,12 @@ class ArrayTarget:
                             mean_edge=loops.mean_unique_edge_length)
 
     def unit_length_later(self, filter_name: str, unit: str) -> Callable[[], float]:
-        if len(self._faces) >= _BACKGROUND_FACES:   # ℓ on a thread while the normals and draws go on
-            return resolve_unit_in_background(filter_name, unit, self.vertices, self._faces,
-                                              mean_edge=loops.mean_unique_edge_length)
+        if unit == "mean_edge" and len(self._faces) >= _BACKGROUND_FACES:
+            # ℓ on a thread while the normals and draws go on, checked when asked for (before
+            # any write reaches the caller: this target keeps them until the filter returns)
+            waiting = in_background(loops.mean_unique_edge_length, self.vertices, self._faces)
+            return lambda: resolve_unit(filter_name, unit, self.vertices, self._faces,
+                                        mean_edge=lambda vertices, faces: waiting())
         length = self.unit_length(filter_name, unit)
         return lambda: length
 

@@ -12,7 +12,8 @@ Reads
     ``vertices`` (n, 3) float64, read-only; ``faces(native=False)`` (m, 3) (``native``:
     whatever layout is cheapest, for read-only use); ``counts()``; ``clean_positions()`` (the
     positions before any nm filter moved them); ``unit_length(filter_name, unit)`` and
-    ``unit_length_later(...)`` (a function returning it; errors are raised before);
+    ``unit_length_later(...)`` (a function returning it; errors are raised before, or
+    by that function, which filters call before their first write);
     ``unit_vertex_normals(recompute=True)``; ``has_stored_vertex_normals()``;
     ``vertex_selection()``; ``original_vertex_index()``.
 Writes

@@ -83,15 +83,13 @@ def _finite(filter_name: str, unit: str, length: float, vertices: np.ndarray) ->
 
 
 def resolve_unit_in_background(filter_name: str, unit: str, vertices: np.ndarray,
-                               faces: np.ndarray, *, mean_edge: Callable | None = None) -> Callable[[], float]:
+                               faces: np.ndarray) -> Callable[[], float]:
     """:func:`resolve_unit`, with ℓ's unique edges found on a thread while the caller goes on.
 
     Every error :func:`resolve_unit` can raise is raised here, before returning, but an
     infinite ℓ, which the returned function raises: ℓ goes to the background only when it is
     sure to be positive (a face among the first ones has an edge of non-zero length).
     Returns a function that waits for the length; callers call it before changing the mesh.
-    With ``mean_edge(vertices, faces)`` (a loop that releases the GIL), that whole measure goes
-    to the thread instead of numpy's sort and sums.
 
     Examples
     --------
@@ -104,9 +102,6 @@ def resolve_unit_in_background(filter_name: str, unit: str, vertices: np.ndarray
         corners = np.asarray(vertices)[np.asarray(faces[:64])]
         sides = corners - np.roll(corners, 1, axis=1)
         if np.any(np.einsum("fkc,fkc->fk", sides, sides) > 0):
-            if mean_edge is not None:
-                waiting = in_background(mean_edge, vertices, faces)
-                return lambda: _finite(filter_name, unit, waiting(), vertices)
             # the sort in the background; the lengths, when asked, on both threads
             ends = in_background(unique_edge_ends, faces, len(vertices))
             return lambda: _finite(filter_name, unit, _mean_length_on_two_threads(

@@ -64,7 +64,7 @@ def _displace(mesh, rng, filter_name, *, direction, unit, selected_only, draw):
     if direction == "normal":
         normals, valid = mesh.unit_vertex_normals(recompute=len(faces) > 0)
         moved, samples = draw(rng, eligible)
-        keep = valid[moved]
+        keep = valid if moved.size == len(vertices) else valid[moved]   # (moved: sorted, unique)
         info["vertices_without_normal"] = int(keep.size - np.count_nonzero(keep))
         if info["vertices_without_normal"]:
             samples, moved = samples[keep], moved[keep]
@@ -75,8 +75,12 @@ def _displace(mesh, rng, filter_name, *, direction, unit, selected_only, draw):
     length = info["unit_length"] = unit_length()
     with np.errstate(over="ignore", invalid="ignore"):
         if moved.size == len(vertices):   # sorted and complete: every vertex, in order
-            # vertices + step, made in the row order the point-cloud file is written in
-            displaced = np.multiply((length * samples)[:, None], directions, order="C")
+            # vertices + step, made in the row order the point-cloud file is written in; one
+            # column at a time (a (n, 1) × (n, 3) broadcast runs an inner loop of 3 per row)
+            scaled = length * samples
+            displaced = np.empty((moved.size, 3))
+            for axis in range(3):
+                np.multiply(scaled, directions[:, axis], out=displaced[:, axis])
             displaced += vertices
         else:
             displaced = np.array(vertices)

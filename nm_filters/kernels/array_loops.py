@@ -23,30 +23,41 @@ def unit_vertex_normals(vertices, faces):
 
     A face's normal is (v1 − v0) × (v2 − v0), normalised (a degenerate face adds nothing);
     a vertex whose sum is zero (no face, or only degenerate ones) gets a zero row.
+
+    Four loops: the cross products (gathering the corners), their normalisation (no
+    branch and no gather, so the compiler makes it SIMD: the square roots and divisions,
+    which bound a one-loop version, go four at a time), the sums at the corners, and the
+    normalisation of the sums.
     """
-    n = len(vertices)
-    sums = np.zeros((n, 3))
-    for f in range(len(faces)):
+    m, n = len(faces), len(vertices)
+    fx, fy, fz = np.empty(m), np.empty(m), np.empty(m)
+    for f in range(m):
         a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
         ux, uy, uz = vertices[b, 0] - vertices[a, 0], vertices[b, 1] - vertices[a, 1], vertices[b, 2] - vertices[a, 2]
         vx, vy, vz = vertices[c, 0] - vertices[a, 0], vertices[c, 1] - vertices[a, 1], vertices[c, 2] - vertices[a, 2]
-        x, y, z = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+        fx[f], fy[f], fz[f] = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+    for f in range(m):
+        x, y, z = fx[f], fy[f], fz[f]
         norm = np.sqrt(x * x + y * y + z * z)
-        if norm > 0.0:
-            x, y, z = x / norm, y / norm, z / norm
-            for v in (a, b, c):
-                sums[v, 0] += x
-                sums[v, 1] += y
-                sums[v, 2] += z
+        ok = norm > 0.0
+        d = norm if ok else 1.0
+        fx[f], fy[f], fz[f] = (x / d if ok else 0.0), (y / d if ok else 0.0), (z / d if ok else 0.0)
+    sums = np.zeros((n, 3))
+    for f in range(m):
+        x, y, z = fx[f], fy[f], fz[f]
+        for k in range(3):
+            v = faces[f, k]
+            sums[v, 0] += x
+            sums[v, 1] += y
+            sums[v, 2] += z
     valid = np.zeros(n, np.bool_)
     for v in range(n):
         x, y, z = sums[v, 0], sums[v, 1], sums[v, 2]
         norm = np.sqrt(x * x + y * y + z * z)
-        if np.isfinite(norm) and norm > 1e-300:
-            sums[v, 0], sums[v, 1], sums[v, 2] = x / norm, y / norm, z / norm
-            valid[v] = True
-        else:
-            sums[v, 0] = sums[v, 1] = sums[v, 2] = 0.0
+        ok = 1e-300 < norm < np.inf   # (false for NaN; np.isfinite here costs a fifth of the loop)
+        d = norm if ok else 1.0
+        sums[v, 0], sums[v, 1], sums[v, 2] = (x / d if ok else 0.0), (y / d if ok else 0.0), (z / d if ok else 0.0)
+        valid[v] = ok
     return sums, valid
 
 
@@ -68,24 +79,23 @@ def _edge_sum_in_rows(vertices, faces):
     """(sum, count) of the unique edges through a small row per vertex of its larger-index
     neighbours met so far, each side's length taken as it is met; count -1 when a row
     overflows."""
-    table = np.zeros((len(vertices), _ROW + 1), np.int32)   # [count, neighbours...]
+    table = np.zeros((len(vertices), _ROW + 1), np.int32)   # [count, neighbours + 1 ...]
     total = 0.0
     count = 0
     for f in range(len(faces)):
         for k in range(3):
             i, j = faces[f, k], faces[f, (k + 1) % 3]
             lo, hi = min(i, j), max(i, j)
-            used = table[lo, 0]
-            new = True
-            for s in range(1, used + 1):
-                if table[lo, s] == hi:
-                    new = False
-                    break
-            if new:
+            key = hi + 1          # never 0, the empty slots' value
+            found = False
+            for s in range(1, _ROW + 1):   # the whole row, no early exit: one compare, no branch
+                found |= table[lo, s] == key
+            if not found:
+                used = table[lo, 0]
                 if used == _ROW:
                     return 0.0, -1
                 table[lo, 0] = used + 1
-                table[lo, used + 1] = hi
+                table[lo, used + 1] = key
                 total += _distance(vertices, lo, hi)
                 count += 1
     return total, count
