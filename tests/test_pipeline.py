@@ -181,6 +181,29 @@ def test_mlx_with_a_number_that_is_not_finite_is_refused_naming_it(tmp_path, att
         load_mlx(path)
 
 
+def _taubin_script(tmp_path, selected: str | None) -> Path:
+    """Today's 'Taubin Smooth' step with its RichBool ``Selected`` written as ``selected``."""
+    value = "" if selected is None else f' value="{selected}"'
+    path = tmp_path / "taubin.mlx"
+    path.write_text('<!DOCTYPE FilterScript>\n<FilterScript>\n <filter name="Taubin Smooth">\n'
+                    '  <Param type="RichFloat" value="0.5" name="lambda"/>\n'
+                    f'  <Param type="RichBool"{value} name="Selected"/>\n </filter>\n</FilterScript>\n')
+    return path
+
+
+@pytest.mark.parametrize("text, expected", [("true", True), ("false", False), ("TRUE", True),
+                                            (" False ", False), ("1", True), ("0", False)])
+def test_mlx_booleans_read_as_written(tmp_path, text, expected):
+    step = load_mlx(_taubin_script(tmp_path, text)).variants[""][0]
+    assert step.params == {"lambda_": 0.5, "selected": expected}
+
+
+@pytest.mark.parametrize("text", ["yes", "", None])
+def test_mlx_boolean_that_is_not_one_is_refused_in_one_line(tmp_path, text):
+    with pytest.raises(ParameterError, match="'Selected': cannot read RichBool value .*expected true or false"):
+        load_mlx(_taubin_script(tmp_path, text))
+
+
 def test_mlx_export_refuses_nm_filters(tmp_path):
     with pytest.raises(NMFilterError, match="only pymeshlab filters"):
         save_mlx(MIXED, tmp_path / "x.mlx", variant="remeshed")

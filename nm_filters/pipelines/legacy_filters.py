@@ -39,7 +39,6 @@ __all__ = ["LegacyFilter", "LegacyFilterWarning", "legacy_filters", "legacy_step
 # the .mlx types an old script may give a parameter of each declared type
 _SAME_TYPES = {"Float": {"Float", "DynamicFloat"}, "DynamicFloat": {"Float", "DynamicFloat"},
                "Point3f": {"Point3f", "Position", "Direction"}, "Enum": {"Enum", "Int"}}
-_BOOLS = {"true": True, "false": False, "1": True, "0": False}
 
 
 class LegacyFilterWarning(NMFilterWarning, DeprecationWarning):
@@ -139,13 +138,8 @@ def _value(entry: LegacyFilter, param: ET.Element, lengths: str, current: bool, 
     given = (param.get("type") or "Rich" + kind).removeprefix("Rich")
     if given not in _SAME_TYPES.get(kind, {kind}):
         raise ParameterError(entry.name, f"declared {given!r} in the script; MeshLab declared it Rich{kind}", match)
-    value = param.get("value")
     # pymeshlab's own rename of a Python keyword (lambda → lambda_) is no old convention
     renamed = today != match.lower() and not (keyword.iskeyword(match.lower()) and today == match.lower() + "_")
-    if kind == "Bool":
-        if (value or "").strip().lower() not in _BOOLS:
-            raise ParameterError(entry.name, f"cannot read RichBool value {value!r}: expected true or false", match)
-        return match, today, _BOOLS[value.strip().lower()], renamed
     number = read_value(entry.name, ET.Element("Param", dict(param.attrib, type="Rich" + kind)),
                          "absolute" if match in entry.absolute else lengths)
     if kind == "Enum" and match in entry.enums:

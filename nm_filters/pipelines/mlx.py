@@ -67,12 +67,20 @@ def _finite(text) -> float:
     return number
 
 
+#: a RichBool's text: MeshLab writes 'true' / 'false' (any case accepted); a hand-written 1 / 0
+#: means what it says (MeshLab 1.x read anything but 'false' as true, 2016.12 on ignores it)
+_BOOLS = {"true": True, "false": False, "1": True, "0": False}
+
+
 def _read_value(filter_name: str, param: ET.Element, lengths: str):
     kind, name = param.get("type", ""), param.get("name", "")
     value = param.get("value")
     try:
         if kind == "RichBool":
-            return value.strip().lower() == "true"
+            text = str(value).strip().lower()
+            if text not in _BOOLS:
+                raise ValueError("expected true or false")
+            return _BOOLS[text]
         if kind in ("RichInt", "RichEnum", "RichMesh"):
             return int(value)
         if kind in ("RichFloat", "RichDynamicFloat"):
