@@ -2,7 +2,14 @@
 
 The first nm filter applied to a mesh stamps it: from then on this process knows, for
 every vertex and face of the current mesh, its original index and the vertex's clean
-position (before any nm filter moved it). :func:`ground_truth` returns them as arrays.
+position. :func:`ground_truth` returns them as arrays.
+
+The clean position of a vertex is where it was when the first nm filter that moves
+vertices began: what pymeshlab did before (cleanup, remeshing, smoothing) is part of the
+clean mesh, the noise is not. A vertex made later than that (by a remesher after the
+noise) gets the position it had when the next nm filter that moves vertices began; until
+then it counts with its current position. Moves after the first nm move, outside ones
+included, are displacement.
 
 Where it is kept. pymeshlab never frees a custom attribute, not even with its MeshSet
 (8 bytes per element for the life of the process; ``benchmarks/probe_leaks.py``), so the
@@ -14,8 +21,9 @@ the mesh or read it in an expression:
 =====================  =======  ===========================================================
 attribute              element  value
 =====================  =======  ===========================================================
-``nm_vertex_index``    vertex   original vertex index + 1 (0: made later, e.g. by remeshing)
-``nm_clean_x/y/z``     vertex   the vertex position before any nm filter moved it
+``nm_vertex_index``    vertex   original vertex index + 1 (0: made later, e.g. by remeshing;
+                               -1: made later, its clean position since recorded)
+``nm_clean_x/y/z``     vertex   the vertex's clean position
 ``nm_face_index``      face     original face index + 1 (0: made later)
 =====================  =======  ===========================================================
 
@@ -78,6 +86,11 @@ _KEEPS_ELEMENTS = ("apply_coord_", "apply_color_", "apply_normal_", "apply_scala
                    "apply_selection_", "compute_color_", "compute_coord_", "compute_normal_",
                    "compute_scalar_", "compute_selection_", "set_selection_", "get_")
 _REMOVES_UNREFERENCED = "meshing_remove_unreferenced_vertices"
+# pymeshlab filters that never move the current mesh's vertices (select, colour, write
+# normals or quality, measure, remove unreferenced vertices)
+_KEEPS_COORDINATES = ("apply_color_", "apply_normal_", "apply_scalar_", "apply_selection_",
+                      "compute_color_", "compute_normal_", "compute_scalar_", "compute_selection_",
+                      "set_selection_", "get_", _REMOVES_UNREFERENCED)
 
 
 @dataclass
@@ -91,6 +104,10 @@ class MeshRecord:
     here (attribute name -> float64 array, e.g. the NVT classes; :func:`write_face_fields`).
     ``fingerprint`` is the mesh as the last recorded step left it (:func:`_fingerprint`);
     ``lost`` says why the ground truth cannot follow the mesh any more (None while it can).
+    ``settled``: an nm filter has moved vertices, so the clean positions are fixed (before,
+    they are the current ones); ``stale``: before that, something else moved vertices since
+    the clean positions were taken (a pymeshlab filter, an outside change), so the first
+    move takes them again.
     """
 
     vertices: int
@@ -103,6 +120,8 @@ class MeshRecord:
     face_fields: dict = field(default_factory=dict)
     fingerprint: tuple | None = None
     lost: str | None = None
+    settled: bool = False
+    stale: bool = False
 
     @property
     def in_mesh(self) -> bool:
@@ -215,8 +234,40 @@ def _follow_removal(ms, kept_vertices: np.ndarray, kept_faces: np.ndarray) -> No
         rec.face_fields = {name: values[kept_faces] for name, values in rec.face_fields.items()}
 
 
+def _settle_before_move(ms) -> None:
+    """Before an nm filter moves vertices (the current mesh is stamped): fix the clean
+    positions at the current ones the first time, and take those of the vertices made later
+    whose clean position is not recorded yet (see the module's docstring)."""
+    rec = _lookup(ms)
+    if rec is None or rec.lost:
+        return
+    if not rec.in_mesh:   # no vertex made later here: only the first move takes positions
+        if not rec.settled and rec.stale:
+            current = meshset.vertex_matrix(ms)
+            if len(rec.vertex_index) == len(rec.clean):
+                clean = current
+            else:
+                clean = np.array(rec.clean)
+                clean[rec.vertex_index] = current
+            clean.flags.writeable = False
+            rec.clean = clean
+        rec.settled, rec.stale = True, False
+        return
+    stored = meshset.vertex_attribute(ms, VERTEX_INDEX)
+    if rec.settled and not np.any(np.abs(stored) < 0.5):
+        return
+    # where the clean position is taken now: every vertex at the first move, else those made
+    # later and not yet recorded (index attribute 0, then -1)
+    take = "1" if not rec.settled else f"abs({VERTEX_INDEX}) < 0.5"
+    for axis, name in zip("xyz", CLEAN_COORDS):
+        meshset.rewrite_vertex_attribute(ms, name, f"({take}) ? {axis} : {name}")
+    meshset.rewrite_vertex_attribute(ms, VERTEX_INDEX, f"abs({VERTEX_INDEX}) < 0.5 ? -1 : {VERTEX_INDEX}")
+    rec.settled, rec.stale = True, False
+
+
 meshset.before_change.append(_stamp_if_pending)
 meshset.after_removal.append(_follow_removal)
+meshset.before_move.append(_settle_before_move)
 
 
 def _lookup(ms) -> MeshRecord | None:
@@ -235,8 +286,9 @@ def _held(ms, positions: np.ndarray | None = None, what: str = "ground_truth") -
     if rec is None:
         if meshset.vertex_attribute(ms, VERTEX_INDEX) is None:
             return None
-        # stamped in another MeshSet or process: counts unknown here, the ground truth in attributes
-        rec = _records.setdefault(ms, {})[key] = MeshRecord(-1, -1)
+        # stamped in another MeshSet or process: counts unknown here, the ground truth (and its
+        # clean positions, as recorded there) in attributes
+        rec = _records.setdefault(ms, {})[key] = MeshRecord(-1, -1, settled=True)
     if ms not in _running:
         _follow_outside_change(ms, rec, positions)
     return rec
@@ -268,6 +320,7 @@ def _follow_outside_change(ms, rec: MeshRecord, positions: np.ndarray | None = N
     if (f0, faces0) != (f1, faces1):
         changed.append("face count" if f0 != f1 else "faces")
     follows = rec.in_mesh or (v0, f0, faces0) == (v1, f1, faces1)
+    rec.stale = rec.stale or not rec.settled
     if not follows and rec.lost is None:
         rec.lost = (f"the mesh was changed outside nm_filters ({', '.join(changed)}: vertices "
                     f"{v0} -> {v1}, faces {f0} -> {f1}), so which of its vertices and faces are "
@@ -408,7 +461,12 @@ def pymeshlab_filter(ms, name: str, params: dict):
     True
     """
     rec = _lookup(ms) if ms.mesh_number() else None
-    if rec is None or rec.in_mesh:
+    if rec is None:
+        yield
+        return
+    if not rec.settled and not name.startswith(_KEEPS_COORDINATES):
+        rec.stale = True   # it may move vertices before any nm filter did: part of the clean mesh
+    if rec.in_mesh:
         yield
         return
     mentions_nm = any(isinstance(v, str) and "nm_" in v for v in params.values())
@@ -498,11 +556,12 @@ def original_vertex_index(ms) -> np.ndarray:
 def clean_positions(ms, current: np.ndarray | None = None) -> np.ndarray:
     """The clean position of every vertex of the current mesh, (n, 3) float64.
 
-    A vertex an nm filter has seen keeps the position it had before any nm filter moved
-    it; a vertex made later (e.g. by remeshing) has no clean position and gives its
-    current one, as does every vertex of a mesh no nm filter has touched. Lengths that
-    scale noise (the unit ℓ) are measured on these positions with the current faces, so a
-    chain of noise filters is scaled to the clean surface, not to the noise before it.
+    The position each vertex had when the first nm filter that moved vertices began (see
+    the module's docstring); before that move, and for a vertex made later whose clean
+    position is not recorded yet, its current one, as for every vertex of a mesh no nm
+    filter has touched. Lengths that scale noise (the unit ℓ) are measured on these
+    positions with the current faces, so a chain of noise filters is scaled to the clean
+    surface, not to the noise before it.
 
     Parameters
     ----------
@@ -528,8 +587,8 @@ def clean_positions(ms, current: np.ndarray | None = None) -> np.ndarray:
     if current is None:
         current = meshset.vertex_matrix(ms)
     rec = _held(ms)
-    if rec is None:
-        return current
+    if rec is None or not rec.settled:
+        return current   # nothing moved by an nm filter yet: the current positions are clean
     if rec.lost and not rec.in_mesh:
         return current   # lost: every vertex counts as made later
     if not rec.in_mesh:
@@ -537,15 +596,16 @@ def clean_positions(ms, current: np.ndarray | None = None) -> np.ndarray:
         # positions means none was removed, and the record's own (read-only) array serves
         return rec.clean if len(rec.vertex_index) == len(rec.clean) else rec.clean[rec.vertex_index]
     clean = np.column_stack([meshset.vertex_attribute(ms, name) for name in CLEAN_COORDS])
-    made_later = meshset.vertex_attribute(ms, VERTEX_INDEX) < 0.5
+    made_later = np.abs(meshset.vertex_attribute(ms, VERTEX_INDEX)) < 0.5   # not recorded yet
     if made_later.any():
         clean[made_later] = np.asarray(current)[made_later]
     return clean
 
 
 def _original_index(stored: np.ndarray) -> np.ndarray:
-    """A stored ``index + 1`` attribute as 0-based int64 indices (-1: made later)."""
-    return np.rint(stored).astype(np.int64) - 1
+    """A stored ``index + 1`` attribute as 0-based int64 indices (-1: made later, stored as
+    0 or, once its clean position is recorded, -1)."""
+    return np.maximum(np.rint(stored).astype(np.int64) - 1, -1)
 
 
 def original_counts(ms) -> tuple[int, int]:
@@ -567,8 +627,10 @@ def ground_truth(ms) -> dict:
     -------
     dict
         ``vertex_index`` (n,) int64: original index of each vertex, -1 for vertices made later;
-        ``displacement`` (n, 3): current minus clean position (zero for vertices made later);
-        ``clean_vertices`` (n, 3): the clean positions;
+        ``displacement`` (n, 3): current minus clean position;
+        ``clean_vertices`` (n, 3): the clean positions (where each vertex was when the first
+        nm filter that moved vertices began; a vertex made after that, when the next one
+        began; see :mod:`nm_filters.records`);
         ``face_index`` (m,) int64: original index of each face, -1 for faces made later;
         ``removed_vertices`` / ``removed_faces``: bool masks over the *original* vertices and
         faces, True where removed (present when the original counts are known);

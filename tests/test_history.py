@@ -16,6 +16,7 @@ import pytest
 import nm_filters
 from nm_filters import records
 from nm_filters.errors import MeshError
+from nm_filters.filters._units import resolve_unit
 from nm_filters.pipelines.outputs import save_result, sidecar_path
 
 from helpers import coords, sphere
@@ -217,3 +218,76 @@ def test_history_and_ground_truth_of_an_empty_meshset_are_one_line_mesh_errors()
         nm_filters.ground_truth(pymeshlab.MeshSet())
     with pytest.raises(MeshError, match=r"^history: the MeshSet is empty"):
         nm_filters.history(pymeshlab.MeshSet())
+
+
+# --- clean positions: where the first nm filter that moves vertices found them ------------------
+
+def test_what_pymeshlab_did_before_the_first_nm_move_is_part_of_the_clean_mesh():
+    ms = sphere(3)
+    nm_filters.apply_filter(ms, "meshing_surface_subdivision_loop", iterations=1)   # new vertices, old ones moved
+    remeshed = coords(ms)
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
+    truth = nm_filters.ground_truth(ms)
+    assert np.array_equal(truth["clean_vertices"], remeshed)          # every vertex, made later or not
+    assert np.array_equal(truth["displacement"], coords(ms) - remeshed)
+    assert (np.abs(truth["displacement"]).sum(axis=1) > 0).all()      # the noise moved them all
+    assert (truth["vertex_index"] < 0).sum() == 2562 - 642 and set(truth["vertex_index"][:642]) == set(range(642))
+
+
+def test_vertices_made_after_the_first_move_are_clean_where_the_next_move_found_them():
+    ms = sphere(3)
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
+    first_clean = nm_filters.ground_truth(ms)["clean_vertices"]
+    nm_filters.apply_filter(ms, "meshing_surface_subdivision_loop", iterations=1)
+    assert np.array_equal(nm_filters.ground_truth(ms)["clean_vertices"][642:], coords(ms)[642:])  # not yet recorded
+    before_second = coords(ms)
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=2)
+    truth = nm_filters.ground_truth(ms)
+    assert np.array_equal(truth["clean_vertices"][:642], first_clean)        # the originals keep theirs
+    assert np.array_equal(truth["clean_vertices"][642:], before_second[642:])
+    assert (truth["vertex_index"][642:] == -1).all()
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=3)             # recorded once, kept
+    assert np.array_equal(nm_filters.ground_truth(ms)["clean_vertices"][642:], before_second[642:])
+
+
+@pytest.mark.parametrize("move", [
+    lambda ms: nm_filters.apply_filter(ms, "apply_coord_laplacian_smoothing"),   # recorded pymeshlab call
+    lambda ms: ms.apply_coord_laplacian_smoothing(),                            # outside nm_filters
+], ids=["recorded", "outside"])
+def test_a_move_before_the_first_nm_move_is_clean_on_a_mesh_stamped_earlier(move):
+    ms = sphere(3)
+    nm_filters.meshing_remove_random_faces(ms, probability=0.1, seed=1)   # stamped; ground truth in the record
+    move(ms)
+    smoothed = coords(ms)
+    in_record = not records.mesh_record(ms).in_mesh
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=2)
+    truth = nm_filters.ground_truth(ms)
+    assert in_record and np.array_equal(truth["clean_vertices"], smoothed)
+    assert nm_filters.history(ms)[-1]["info"]["unit_length"] == pytest.approx(   # ℓ of the smoothed surface
+        resolve_unit("f", "mean_edge", smoothed, ms.current_mesh().face_matrix()), rel=1e-12)
+
+
+def test_moves_after_the_first_nm_move_are_displacement():
+    ms = sphere(3)
+    nm_filters.meshing_remove_random_faces(ms, probability=0.1, seed=1)
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=2)
+    clean = nm_filters.ground_truth(ms)["clean_vertices"]
+    nm_filters.apply_filter(ms, "apply_coord_laplacian_smoothing")
+    truth = nm_filters.ground_truth(ms)
+    assert np.array_equal(truth["clean_vertices"], clean)
+    assert np.array_equal(truth["displacement"], coords(ms) - clean)
+
+
+def test_remesh_then_noise_ground_truth_is_the_noise_alone():
+    """The paper's dataset pipeline: cleanup, isotropic remeshing, Gaussian noise along the
+    normals. The ground truth's displacements are the noise: |d| / ℓ is half-normal with
+    scale σ = 0.2 (Kolmogorov–Smirnov), for every vertex, those the remesher made included."""
+    from scipy import stats
+    from nm_filters.meshlab_scripts.remesh_then_noise import PIPELINE
+    ms = sphere(4)
+    PIPELINE.apply(ms, variant="gaussian_sigma0.2")
+    truth = nm_filters.ground_truth(ms)
+    length = nm_filters.history(ms)[-1]["info"]["unit_length"]
+    size = np.linalg.norm(truth["displacement"], axis=1) / length
+    assert (truth["vertex_index"] < 0).any() and (size > 0).all()
+    assert stats.kstest(size, stats.halfnorm(scale=0.2).cdf).pvalue > 1e-3

@@ -256,7 +256,7 @@ def noise_shifts(clean, noisy, *, correspondence: str = "auto", unit: str = "mea
         ``vertex``: vertex i of ``noisy`` is vertex i of ``clean`` (same counts required);
         ``index``: the noisy vertex with ground-truth attribute ``nm_vertex_index`` = i + 1
         is clean vertex i (a mesh made by nm filters from ``clean``, e.g. after removals;
-        vertices made later are not valid); ``surface``: nearest point of the clean
+        vertices made later, attribute 0 or -1, are not valid); ``surface``: nearest point of the clean
         surface (any counts); ``auto``: ``vertex`` when the counts agree, else ``index``
         when the noisy mesh was stamped in this process from a mesh with the clean
         mesh's vertex count and its ground truth still follows it, else ``surface``.

@@ -4,9 +4,10 @@
 ``bbox_diag``  the diagonal of the axis-aligned bounding box of the clean mesh;
 ``absolute``   1, lengths in mesh units.
 
-"Clean" is the current connectivity with the positions recorded before any nm filter moved
-a vertex (:func:`nm_filters.records.clean_positions`; vertices made later, e.g. by
-remeshing, count with their current positions). So a chain of noise filters is scaled to
+"Clean" is the current connectivity with the positions the vertices had when the first nm
+filter that moves vertices began (:func:`nm_filters.records.clean_positions`; vertices made
+after that, e.g. by remeshing, and not yet seen by another such filter count with their
+current positions). So a chain of noise filters is scaled to
 the clean surface, not to the noise of the call before; ``history(ms)[i]["info"]
 ["unit_length"]`` is the length call ``i`` used.
 """
