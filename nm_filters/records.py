@@ -253,15 +253,17 @@ def _settle_before_move(ms) -> None:
             rec.clean = clean
         rec.settled, rec.stale = True, False
         return
-    stored = meshset.vertex_attribute(ms, VERTEX_INDEX)
-    if rec.settled and not np.any(np.abs(stored) < 0.5):
-        return
-    # where the clean position is taken now: every vertex at the first move, else those made
-    # later and not yet recorded (index attribute 0, then -1)
-    take = "1" if not rec.settled else f"abs({VERTEX_INDEX}) < 0.5"
-    for axis, name in zip("xyz", CLEAN_COORDS):
-        meshset.rewrite_vertex_attribute(ms, name, f"({take}) ? {axis} : {name}")
-    meshset.rewrite_vertex_attribute(ms, VERTEX_INDEX, f"abs({VERTEX_INDEX}) < 0.5 ? -1 : {VERTEX_INDEX}")
+    unrecorded = bool(np.any(np.abs(meshset.vertex_attribute(ms, VERTEX_INDEX)) < 0.5))
+    refresh = not rec.settled and rec.stale
+    if refresh or unrecorded:
+        # where the clean position is taken now: every vertex at the first move after others
+        # moved them, else those made later and not yet recorded (index attribute 0, then
+        # -1); a pass of pymeshlab's expression parser per attribute (about 0.1 µs a vertex)
+        take = "1" if refresh else f"abs({VERTEX_INDEX}) < 0.5"
+        for axis, name in zip("xyz", CLEAN_COORDS):
+            meshset.rewrite_vertex_attribute(ms, name, f"({take}) ? {axis} : {name}")
+        if unrecorded:
+            meshset.rewrite_vertex_attribute(ms, VERTEX_INDEX, f"abs({VERTEX_INDEX}) < 0.5 ? -1 : {VERTEX_INDEX}")
     rec.settled, rec.stale = True, False
 
 
