@@ -492,17 +492,19 @@ def record(ms, filter_name: str, params: dict, info: dict, *, nm_filter: bool = 
     """Append one applied filter to the current mesh's history, just after nm_filters made
     the change (the mesh as it is now becomes the record's fingerprint).
 
-    ``nm_filter``: the change was an nm filter's, which rewrites faces only by removing
-    elements: at unchanged vertex and face counts the faces are the ones the record was
-    checked against when the filter began, and their CRC is not computed again (a read of
-    1.3 M faces saved). (A removal of vertices alone renumbers the faces at an unchanged face
-    count.)
+    Where the filter cannot have rewritten the faces at unchanged vertex and face counts,
+    they are the ones the record was checked against when it began, and their CRC is not
+    computed again (a read of 1.3 M faces and its CRC, ≈ 17 ms, saved): an nm filter
+    (``nm_filter``), which rewrites faces only by removing elements, and a pymeshlab filter
+    that keeps the elements by pymeshlab's naming (``compute_selection_…``, ``apply_coord_…``,
+    …). (A removal of vertices alone renumbers the faces at an unchanged face count.)
     """
     with own_calls(ms):
         rec = stamp(ms)
     known, mesh = rec.fingerprint, ms.current_mesh()
     same_counts = known is not None and known[:2] == (mesh.vertex_number(), mesh.face_number())
-    faces_crc = known[3] if nm_filter and same_counts else None
+    keeps_faces = nm_filter or filter_name.startswith(_KEEPS_ELEMENTS)
+    faces_crc = known[3] if keeps_faces and same_counts else None
     rec.history.append({
         "filter": filter_name,
         "parameters": plain(params),

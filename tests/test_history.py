@@ -152,6 +152,20 @@ def test_nm_filters_own_changes_are_never_taken_for_outside_ones():
 
 
 
+def test_after_an_element_keeping_pymeshlab_step_an_outside_change_of_faces_is_still_seen():
+    """The step's fingerprint reuses the faces' CRC taken before it (pymeshlab's naming says
+    it keeps the elements): a face rewrite after it is found as before."""
+    ms = sphere(3)
+    nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
+    nm_filters.apply_filter(ms, "compute_selection_by_condition_per_vertex", condselect="x > 0")
+    nm_filters.apply_filter(ms, "apply_coord_laplacian_smoothing")
+    assert [s["filter"] for s in nm_filters.history(ms)][-2:] == [
+        "compute_selection_by_condition_per_vertex", "apply_coord_laplacian_smoothing"]   # no outside entry
+    ms.meshing_invert_face_orientation()
+    assert outside_entry(nm_filters.history(ms)[-1]) == (records.OUTSIDE, "outside", ["faces"], 642, 642,
+                                                         1280, 1280, "lost")
+
+
 def test_an_outside_coordinate_change_is_an_entry_and_the_ground_truth_follows():
     ms = sphere(3)
     nm_filters.apply_coord_noise_gaussian(ms, sigma=0.2, seed=1)
