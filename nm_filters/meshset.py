@@ -70,11 +70,21 @@ after_removal: list = []
 #: filters do), after the :data:`before_change` hooks: the records module fixes the clean
 #: positions there, at the first move.
 before_move: list = []
+#: Functions ``hook(ms)`` run before every change but a coordinate or normal write, after the
+#: :data:`before_change` hooks: the records module refuses a mesh that pymeshlab would crash
+#: on (a copy, made by ``MeshSet.add_mesh``, of a mesh carrying custom vertex attributes:
+#: pymeshlab segfaults evaluating its selections and conditions).
+before_other_change: list = []
 
 
-def _changing(ms) -> None:
+def _changing(ms, geometry: bool = False) -> None:
+    """Run the hooks before a change; ``geometry``: the change writes only coordinates or
+    normals (no selection, condition or attribute)."""
     for hook in before_change:
         hook(ms)
+    if not geometry:
+        for hook in before_other_change:
+            hook(ms)
 
 
 def check_is_meshset(filter_name: str, ms) -> None:
@@ -199,7 +209,7 @@ def recompute_normals(ms) -> None:
     normals (the NoiseMaker3D convention). A point cloud keeps the normals it has.
     """
     if has_faces(ms):
-        _changing(ms)
+        _changing(ms, geometry=True)
         _pymeshlab_normals(ms)
 
 
@@ -231,7 +241,7 @@ def unit_vertex_normals(ms, *, recompute: bool = True) -> tuple[np.ndarray, np.n
 def unit_face_normals(ms, *, recompute: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Unit face normals of the current mesh and a mask of the non-degenerate faces."""
     if recompute:
-        _changing(ms)
+        _changing(ms, geometry=True)
         ms.compute_normal_per_face()
     normals = np.ascontiguousarray(ms.current_mesh().face_normal_matrix(), dtype=np.float64)
     return _unit_rows(normals)
@@ -264,7 +274,7 @@ def write_vertex_coordinates(ms, coordinates: np.ndarray) -> None:
     mesh = ms.current_mesh()
     if coordinates.shape != (mesh.vertex_number(), 3):
         raise ValueError(f"expected ({mesh.vertex_number()}, 3) coordinates, got {coordinates.shape}")
-    _changing(ms)
+    _changing(ms, geometry=True)
     for hook in before_move:
         hook(ms)
     if mesh.face_number() == 0:

@@ -5,8 +5,9 @@ every vertex and face of the current mesh, its original index and the vertex's c
 position. :func:`ground_truth` returns them as arrays.
 
 The clean position of a vertex is where it was when the first nm filter that moves
-vertices began: what pymeshlab did before (cleanup, remeshing, smoothing) is part of the
-clean mesh, the noise is not. A vertex made later than that (by a remesher after the
+vertices (or one of pymeshlab's noises, random and fractal displacement) began: what
+pymeshlab did before (cleanup, remeshing, smoothing) is part of the clean mesh, the noise
+is not. A vertex made later than that (by a remesher after the
 noise) gets the position it had when the next nm filter that moves vertices began; until
 then it counts with its current position. Moves after the first nm move, outside ones
 included, are displacement.
@@ -41,7 +42,8 @@ of the mesh (vertex and face counts and a CRC-32 of the vertex and face matrices
 of a chained node-noise call, ``benchmarks/bench_history.py``); the next read of the record (:func:`history`, :func:`ground_truth`,
 the next nm filter) that finds the mesh changed adds an entry whose ``filter`` is
 :data:`OUTSIDE` with the counts before and after. Coordinates moved at equal counts and
-faces are followed (the ground truth is kept; displacements include the outside move), as
+faces are followed (the ground truth is kept; displacements include the outside move once an
+nm filter has moved vertices, before that it is part of the clean mesh), as
 is anything when the ground truth lives in attributes; a change of counts or faces to a
 mesh whose ground truth is in the record loses it: :func:`ground_truth` then refuses with a
 MeshError that says why, and later nm filters see every vertex as made later.
@@ -88,6 +90,10 @@ _KEEPS_ELEMENTS = ("apply_coord_", "apply_color_", "apply_normal_", "apply_scala
 _REMOVES_UNREFERENCED = "meshing_remove_unreferenced_vertices"
 # pymeshlab filters that never move the current mesh's vertices (select, colour, write
 # normals or quality, measure, remove unreferenced vertices)
+# pymeshlab filters that are noise: the clean positions are fixed before them, as before an
+# nm filter's move (what they do is displacement; a remesher's or smoother's moves before the
+# first noise are part of the clean mesh)
+_PYMESHLAB_NOISE = ("apply_coord_random_displacement", "apply_coord_fractal_displacement")
 _KEEPS_COORDINATES = ("apply_color_", "apply_normal_", "apply_scalar_", "apply_selection_",
                       "compute_color_", "compute_normal_", "compute_scalar_", "compute_selection_",
                       "set_selection_", "get_", _REMOVES_UNREFERENCED)
@@ -107,7 +113,9 @@ class MeshRecord:
     ``settled``: an nm filter has moved vertices, so the clean positions are fixed (before,
     they are the current ones); ``stale``: before that, something else moved vertices since
     the clean positions were taken (a pymeshlab filter, an outside change), so the first
-    move takes them again.
+    move takes them again. ``copied``: the ground truth came in attributes with a copy of
+    the mesh (``MeshSet.add_mesh``), on which pymeshlab crashes evaluating vertex
+    expressions: its clean attributes are read, never rewritten.
     """
 
     vertices: int
@@ -122,6 +130,7 @@ class MeshRecord:
     lost: str | None = None
     settled: bool = False
     stale: bool = False
+    copied: bool = False
 
     @property
     def in_mesh(self) -> bool:
@@ -253,6 +262,9 @@ def _settle_before_move(ms) -> None:
             rec.clean = clean
         rec.settled, rec.stale = True, False
         return
+    if rec.copied:   # no vertex expression on a copy (pymeshlab crashes): made-later count as current
+        rec.settled = True
+        return
     unrecorded = bool(np.any(np.abs(meshset.vertex_attribute(ms, VERTEX_INDEX)) < 0.5))
     refresh = not rec.settled and rec.stale
     if refresh or unrecorded:
@@ -270,6 +282,23 @@ def _settle_before_move(ms) -> None:
 meshset.before_change.append(_stamp_if_pending)
 meshset.after_removal.append(_follow_removal)
 meshset.before_move.append(_settle_before_move)
+
+
+def _refuse_copies(ms) -> None:
+    """Before any change but a coordinate write: a MeshError for a copy that carries the
+    ground truth's attributes (pymeshlab crashes on its selections and conditions: a
+    segmentation fault, not an exception)."""
+    rec = _lookup(ms)
+    if rec is not None and rec.copied:
+        raise MeshError("nm_filters", "the current mesh is a copy (MeshSet.add_mesh) of a mesh that carries "
+                        "nm_filters' ground-truth attributes, and pymeshlab crashes evaluating selections "
+                        "and conditions on such a copy (only filters that just move vertices can run on "
+                        "it); copy the mesh before nm_filters writes them (before a pymeshlab filter run "
+                        "through nm_filters.apply_filter that changes its elements), or save it and load "
+                        "the file")
+
+
+meshset.before_other_change.append(_refuse_copies)
 
 
 def _lookup(ms) -> MeshRecord | None:
@@ -290,7 +319,7 @@ def _held(ms, positions: np.ndarray | None = None, what: str = "ground_truth") -
             return None
         # stamped in another MeshSet or process: counts unknown here, the ground truth (and its
         # clean positions, as recorded there) in attributes
-        rec = _records.setdefault(ms, {})[key] = MeshRecord(-1, -1, settled=True)
+        rec = _records.setdefault(ms, {})[key] = MeshRecord(-1, -1, settled=True, copied=True)
     if ms not in _running:
         _follow_outside_change(ms, rec, positions)
     return rec
@@ -390,9 +419,12 @@ def write_attributes(ms) -> MeshRecord:
     """
     rec = stamp(ms)
     if rec.in_mesh:
+        _refresh_clean_attributes(ms, rec)
         return rec
     index, faces = rec.vertex_index, rec.face_index
-    clean = meshset.vertex_matrix(ms) if rec.lost else rec.clean[index]
+    # before the first nm move the clean positions are the current ones
+    clean = meshset.vertex_matrix(ms) if rec.lost or not rec.settled else rec.clean[index]
+    rec.stale = False
     meshset.add_vertex_attribute(ms, VERTEX_INDEX, index + 1.0)
     for k, name in enumerate(CLEAN_COORDS):
         meshset.add_vertex_attribute(ms, name, clean[:, k])
@@ -466,12 +498,15 @@ def pymeshlab_filter(ms, name: str, params: dict):
     if rec is None:
         yield
         return
-    if not rec.settled and not name.startswith(_KEEPS_COORDINATES):
-        rec.stale = True   # it may move vertices before any nm filter did: part of the clean mesh
+    if name in _PYMESHLAB_NOISE:
+        _settle_before_move(ms)   # noise: what it does is displacement, as an nm filter's move
+    mentions_nm = any(isinstance(v, str) and "nm_" in v for v in params.values())
     if rec.in_mesh:
+        if mentions_nm:   # the expression reads the clean positions ground_truth() gives
+            _refresh_clean_attributes(ms, rec)
+        _note_possible_move(rec, name)
         yield
         return
-    mentions_nm = any(isinstance(v, str) and "nm_" in v for v in params.values())
     if name == _REMOVES_UNREFERENCED and not params:
         kept = meshset.referenced_vertices(ms)
         yield
@@ -480,7 +515,26 @@ def pymeshlab_filter(ms, name: str, params: dict):
         return
     if mentions_nm or not name.startswith(_KEEPS_ELEMENTS):
         write_attributes(ms)
+    _note_possible_move(rec, name)
     yield
+
+
+def _note_possible_move(rec: MeshRecord, name: str) -> None:
+    """Before the pymeshlab filter ``name`` runs: if it may move vertices before any nm filter
+    did, the clean positions taken so far are stale (what it does is part of the clean mesh)."""
+    if not rec.settled and not name.startswith(_KEEPS_COORDINATES):
+        rec.stale = True
+
+
+def _refresh_clean_attributes(ms, rec: MeshRecord) -> None:
+    """Before the first nm move, make the clean attributes the current positions (what
+    :func:`clean_positions` gives) where something moved the vertices since they were
+    written (not on a copy: pymeshlab crashes on its vertex expressions)."""
+    if rec.settled or not rec.stale or rec.copied:
+        return
+    for axis, attribute in zip("xyz", CLEAN_COORDS):
+        meshset.rewrite_vertex_attribute(ms, attribute, axis)
+    rec.stale = False
 
 
 def mesh_record(ms) -> MeshRecord | None:

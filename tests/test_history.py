@@ -305,3 +305,53 @@ def test_remesh_then_noise_ground_truth_is_the_noise_alone():
     size = np.linalg.norm(truth["displacement"], axis=1) / length
     assert (truth["vertex_index"] < 0).any() and (size > 0).all()
     assert stats.kstest(size, stats.halfnorm(scale=0.2).cdf).pvalue > 1e-3
+
+
+def test_pymeshlab_noise_is_displacement_and_a_smoothing_before_it_is_clean():
+    ms = sphere(3)
+    nm_filters.apply_filter(ms, "apply_coord_laplacian_smoothing", stepsmoothnum=3)
+    smoothed = coords(ms)
+    nm_filters.apply_filter(ms, "apply_coord_random_displacement", displacement=pymeshlab.PercentageValue(1.0))
+    truth = nm_filters.ground_truth(ms)
+    assert np.array_equal(truth["clean_vertices"], smoothed)
+    assert np.array_equal(truth["displacement"], coords(ms) - smoothed) and np.abs(truth["displacement"]).max() > 0
+
+
+def test_an_expression_on_the_clean_attributes_before_the_first_move_reads_the_ground_truth():
+    ms = sphere(3)
+    nm_filters.apply_filter(ms, "meshing_surface_subdivision_loop", iterations=1)   # attributes written
+    nm_filters.apply_filter(ms, "apply_coord_laplacian_smoothing", stepsmoothnum=3)   # moves: still clean
+    nm_filters.apply_filter(ms, "compute_scalar_by_function_per_vertex", q="x - nm_clean_x")
+    assert np.abs(ms.current_mesh().vertex_scalar_array()).max() == 0
+    assert np.abs(nm_filters.ground_truth(ms)["displacement"]).max() == 0
+
+
+_COPY = """
+import pymeshlab, nm_filters
+ms = pymeshlab.MeshSet(); ms.create_sphere(subdiv=3)
+nm_filters.apply_coord_noise_gaussian(ms, sigma=0.05, seed=1)
+nm_filters.apply_filter(ms, "meshing_surface_subdivision_midpoint", iterations=1)   # attributes written
+for name in nm_filters.list_filters():
+    copy = pymeshlab.MeshSet(); copy.add_mesh(ms.current_mesh())
+    print(name, end=" ", flush=True)
+    try:
+        nm_filters.apply_filter(copy, name, **({"seed": 3} if nm_filters.filter_info(name)["random"] else {}))
+        print("ran", int((nm_filters.ground_truth(copy)["vertex_index"] < 0).sum()), flush=True)
+    except nm_filters.NMFilterError as error:
+        print("refused", str(error).splitlines()[0][:60].replace(" ", "_"), flush=True)
+"""
+
+
+def test_every_filter_on_a_copy_carrying_the_attributes_runs_or_refuses_in_one_line():
+    """pymeshlab segfaults evaluating selections and conditions on a mesh copied by
+    ``add_mesh`` with custom vertex attributes. Every nm filter either runs (those that only
+    move vertices: node noise, sensors, denoisers) or refuses the copy in one line, before
+    changing it. In a child process, so that a crash cannot take the test run with it."""
+    done = subprocess.run([sys.executable, "-c", _COPY], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, f"crashed after: {done.stdout.splitlines()[-1:]} {done.stderr[-300:]}"
+    outcome = {line.split()[0]: line.split()[1:] for line in done.stdout.splitlines()}
+    assert set(outcome) == set(nm_filters.list_filters())
+    copies = "nm_filters:_the_current_mesh_is_a_copy_(MeshSet.add_mesh)_of"
+    assert outcome["apply_coord_noise_gaussian"] == ["ran", "1920"]
+    for name in ("compute_selection_random_vertices", "meshing_remove_random_faces", "compute_scalar_nvt_class_per_face"):
+        assert outcome[name] == ["refused", copies]
