@@ -88,7 +88,7 @@ def params_strategy(name):
 @pytest.mark.filterwarnings("ignore:.*beyond the cluster's reach:nm_filters.errors.NMFilterWarning")
 @pytest.mark.parametrize("name", nm_filters.list_filters())
 def test_filter_on_messy_meshes_gives_valid_mesh_or_own_error(name):
-    @settings(max_examples=12, deadline=None, database=None,
+    @settings(max_examples=12, deadline=None, database=None, derandomize=True,   # the same examples every run
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
     @given(ms=messy_meshes(), params=params_strategy(name))
     def check(ms, params):

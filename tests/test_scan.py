@@ -323,6 +323,8 @@ def test_same_seed_same_bytes_and_the_clean_mesh_is_untouched():
     ({"view_count": 0}, "view_count"),
     ({"lidar_accuracy": 0.01}, "model"),
     ({"model": "kinect_v2", "v2_axial_c0": -5.0}, "v2_axial_c0"),
+    ({"working_distance": 5e-324}, "working_distance"),   # 0 metres per unit (found by test_robustness)
+    ({"scene_scale": 1e-310}, "scene_scale"),             # its inverse overflows
 ])
 def test_bad_input_is_refused_with_the_meshset_unchanged(params, parameter):
     assert_refused_untouched(nm_filters.generate_virtual_scan, params, parameter)

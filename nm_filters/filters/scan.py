@@ -244,6 +244,11 @@ def generate_virtual_scan(ms, *, rng, model, viewpoints, view_count, camera_posi
     check_cameras(name, positions, target, vertices, faces)
     scale = scene_scale if scene_scale is not None else \
         working_distance / float(np.linalg.norm(positions[0] - target))
+    if not (0.0 < scale < np.inf and 1.0 / scale < np.inf):   # metres per unit and units per metre
+        which = "scene_scale" if scene_scale is not None else "working_distance"
+        raise ParameterError(name, f"{which}={scene_scale if scene_scale is not None else working_distance!r} "
+                             f"makes the scene {scale!r} metres per mesh unit, a scale that (or whose "
+                             "inverse) is not finite in double precision", which)
     width, height = image_size(resolution, aspect)
     fov = field_of_view if field_of_view is not None else DEFAULT_FIELD_OF_VIEW[model]
     focal = focal_length(width, fov)
