@@ -88,12 +88,12 @@ _KEEPS_ELEMENTS = ("apply_coord_", "apply_color_", "apply_normal_", "apply_scala
                    "apply_selection_", "compute_color_", "compute_coord_", "compute_normal_",
                    "compute_scalar_", "compute_selection_", "set_selection_", "get_")
 _REMOVES_UNREFERENCED = "meshing_remove_unreferenced_vertices"
-# pymeshlab filters that never move the current mesh's vertices (select, colour, write
-# normals or quality, measure, remove unreferenced vertices)
 # pymeshlab filters that are noise: the clean positions are fixed before them, as before an
 # nm filter's move (what they do is displacement; a remesher's or smoother's moves before the
 # first noise are part of the clean mesh)
 _PYMESHLAB_NOISE = ("apply_coord_random_displacement", "apply_coord_fractal_displacement")
+# pymeshlab filters that never move the current mesh's vertices (select, colour, write
+# normals or quality, measure, remove unreferenced vertices)
 _KEEPS_COORDINATES = ("apply_color_", "apply_normal_", "apply_scalar_", "apply_selection_",
                       "compute_color_", "compute_normal_", "compute_scalar_", "compute_selection_",
                       "set_selection_", "get_", _REMOVES_UNREFERENCED)
@@ -265,18 +265,33 @@ def _settle_before_move(ms) -> None:
     if rec.copied:   # no vertex expression on a copy (pymeshlab crashes): made-later count as current
         rec.settled = True
         return
-    unrecorded = bool(np.any(np.abs(meshset.vertex_attribute(ms, VERTEX_INDEX)) < 0.5))
+    unrecorded = bool(_unrecorded(ms).any())
     refresh = not rec.settled and rec.stale
     if refresh or unrecorded:
-        # where the clean position is taken now: every vertex at the first move after others
-        # moved them, else those made later and not yet recorded (index attribute 0, then
-        # -1); a pass of pymeshlab's expression parser per attribute (about 0.1 µs a vertex)
-        take = "1" if refresh else f"abs({VERTEX_INDEX}) < 0.5"
-        for axis, name in zip("xyz", CLEAN_COORDS):
-            meshset.rewrite_vertex_attribute(ms, name, f"({take}) ? {axis} : {name}")
+        # every vertex at the first move after others moved them, else those made later and
+        # not yet recorded (index attribute 0, then -1)
+        _take_clean_attributes(ms, "1" if refresh else _UNRECORDED)
         if unrecorded:
-            meshset.rewrite_vertex_attribute(ms, VERTEX_INDEX, f"abs({VERTEX_INDEX}) < 0.5 ? -1 : {VERTEX_INDEX}")
+            meshset.rewrite_vertex_attribute(ms, VERTEX_INDEX, f"{_UNRECORDED} ? -1 : {VERTEX_INDEX}")
     rec.settled, rec.stale = True, False
+
+
+#: the pymeshlab condition of a vertex made later whose clean position is not recorded yet
+_UNRECORDED = f"abs({VERTEX_INDEX}) < 0.5"
+
+
+def _unrecorded(ms) -> np.ndarray:
+    """Which vertices of the current mesh (ground truth in attributes) were made later and
+    have no recorded clean position yet (index attribute 0; :data:`_UNRECORDED`)."""
+    return np.abs(meshset.vertex_attribute(ms, VERTEX_INDEX)) < 0.5
+
+
+def _take_clean_attributes(ms, where: str) -> None:
+    """Make the clean attributes the current positions where the pymeshlab condition
+    ``where`` holds: a pass of pymeshlab's expression parser per attribute (about 0.1 µs a
+    vertex), in place (:func:`nm_filters.meshset.rewrite_vertex_attribute`)."""
+    for axis, name in zip("xyz", CLEAN_COORDS):
+        meshset.rewrite_vertex_attribute(ms, name, f"({where}) ? {axis} : {name}")
 
 
 meshset.before_change.append(_stamp_if_pending)
@@ -532,8 +547,7 @@ def _refresh_clean_attributes(ms, rec: MeshRecord) -> None:
     written (not on a copy: pymeshlab crashes on its vertex expressions)."""
     if rec.settled or not rec.stale or rec.copied:
         return
-    for axis, attribute in zip("xyz", CLEAN_COORDS):
-        meshset.rewrite_vertex_attribute(ms, attribute, axis)
+    _take_clean_attributes(ms, "1")
     rec.stale = False
 
 
@@ -654,7 +668,7 @@ def clean_positions(ms, current: np.ndarray | None = None) -> np.ndarray:
         # positions means none was removed, and the record's own (read-only) array serves
         return rec.clean if len(rec.vertex_index) == len(rec.clean) else rec.clean[rec.vertex_index]
     clean = np.column_stack([meshset.vertex_attribute(ms, name) for name in CLEAN_COORDS])
-    made_later = np.abs(meshset.vertex_attribute(ms, VERTEX_INDEX)) < 0.5   # not recorded yet
+    made_later = _unrecorded(ms)
     if made_later.any():
         clean[made_later] = np.asarray(current)[made_later]
     return clean
